@@ -1,4 +1,4 @@
-"""The `kolk` command: run, validate, bench, fmu."""
+"""The `kolk` command: run, validate, bench, report, fmu."""
 from __future__ import annotations
 
 import argparse
@@ -8,7 +8,7 @@ from pathlib import Path
 
 from sph_core.schema import SceneError
 
-VALIDATION_CASES = ("hydrostatic", "dambreak", "couette", "granular_collapse")
+VALIDATION_CASES = ("hydrostatic", "dambreak", "couette", "granular_collapse", "louvain", "wave-tank")
 
 
 def _emit_json(obj) -> None:
@@ -32,7 +32,7 @@ def cmd_run_coupled(args) -> int:
     cosim = load_cosim(args.scene)
     out = args.out or Path("runs") / args.scene.stem
     t0 = time.perf_counter()
-    series = run_cosim(cosim, out=out)
+    series = run_cosim(cosim, out=out, progress=not args.quiet)
     summary = {"scene": str(args.scene), "components": sorted(cosim.components),
                "macro_steps": int(series["time"].size - 1), "sim_time": float(series["time"][-1]),
                "wall_s": time.perf_counter() - t0, "out": str(out)}
@@ -67,8 +67,9 @@ def cmd_run(args) -> int:
 def cmd_validate(args) -> int:
     import importlib
 
-    case = importlib.import_module(f"examples.{args.case}")
-    result = case.run(dx=args.dx, out=args.out or Path("runs") / "validate" / args.case,
+    module = args.case.replace("-", "_")
+    case = importlib.import_module(f"examples.{module}")
+    result = case.run(dx=args.dx, out=args.out or Path("runs") / "validate" / module,
                       progress=not args.quiet)
     if args.json:
         _emit_json(result)
@@ -78,10 +79,29 @@ def cmd_validate(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from sph_core.bench import bench, describe
+    from sph_core.bench import bench, describe, shares
 
-    result = bench(particles=args.particles, off=args.off, threads=args.threads,
-                   sim_time=args.sim_time)
+    try:
+        if args.shares:
+            result = shares(particles=args.particles, threads=args.threads, case=args.case,
+                            steps=args.steps or 200)
+        else:
+            result = bench(particles=args.particles, off=args.off, threads=args.threads,
+                           sim_time=args.sim_time, case=args.case, steps=args.steps)
+    except ValueError as e:
+        print(f"kolk bench: error: {e}", file=sys.stderr)
+        return 2
+    if args.json:
+        _emit_json(result)
+    else:
+        print(describe(result))
+    return 0
+
+
+def cmd_report(args) -> int:
+    from coupling.report import describe, report
+
+    result = report(args.run)
     if args.json:
         _emit_json(result)
     else:
@@ -111,13 +131,25 @@ def parser() -> argparse.ArgumentParser:
     v.add_argument("--quiet", action="store_true")
     v.set_defaults(handler=cmd_validate)
 
-    b = sub.add_parser("bench", help="particle-steps per second of a 2D dam break")
+    b = sub.add_parser("bench", help="particle-steps per second of a 2D dam break or erosional dam break")
+    b.add_argument("--case", choices=("dambreak", "louvain"), default="dambreak",
+                   help="dambreak: water (gravity, viscosity, xsph); louvain: water on a soil bed, "
+                        "adding turbulence, soil, suspension")
     b.add_argument("--particles", type=int, default=20000, help="approximate particle count")
-    b.add_argument("--off", default="", help="comma-separated effects to switch off (viscosity,xsph,gravity)")
+    b.add_argument("--off", default="", help="comma-separated effects to switch off, e.g. xsph,suspension")
+    b.add_argument("--shares", action="store_true", help="time the case with each effect off in turn: "
+                   "the share of the step each effect costs (medians of 3 runs)")
     b.add_argument("--threads", type=int, help="numba threads (default: all cores)")
-    b.add_argument("--sim-time", type=float, default=0.02, help="simulated time stepped after warm-up [s]")
+    b.add_argument("--sim-time", type=float, help="simulated time stepped after warm-up [s] "
+                   "(default 0.02 s for dambreak)")
+    b.add_argument("--steps", type=int, help="steps after warm-up instead (default 200 for louvain and --shares)")
     b.add_argument("--json", action="store_true")
     b.set_defaults(handler=cmd_bench)
+
+    rp = sub.add_parser("report", help="plot and sum up the time series of a run's output folder")
+    rp.add_argument("run", type=Path, help="output folder of `kolk run` (holds timeseries.h5)")
+    rp.add_argument("--json", action="store_true")
+    rp.set_defaults(handler=cmd_report)
 
     from ship_dynamics.cli import register
 

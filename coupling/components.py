@@ -106,7 +106,7 @@ def make_paddle(name: str, table: Table, base_dir: Path) -> Component:
             motion = piston_motion(wave, second_order=second_order, **options)
         except ValueError as e:
             raise table.fail("second_order", second_order, _one_line(e)) from None
-    return PaddleComponent(motion, name=name)
+    return PaddleComponent(motion, name=name, wave=wave)
 
 
 def make_damping(name: str, table: Table, base_dir: Path) -> Component:

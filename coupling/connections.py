@@ -29,11 +29,28 @@ class Connection:
     target_port: str
     unit: str
     size: int
+    must_be_finite = True  # a non-finite value would reach the target
 
     @property
     def label(self) -> str:
         """Name of the exchanged signal, e.g. "ship.velocity->sph.hull.velocity" (its dataset name)."""
         return f"{self.source}.{self.source_port}->{self.target}.{self.target_port}"
+
+
+@dataclass(frozen=True)
+class Probe:
+    """An output recorded at every exchange without feeding an input, e.g. a wave gauge."""
+
+    source: str  # component name
+    source_port: str
+    unit: str
+    size: int
+    must_be_finite = False  # nan is a fair reading (a gauge above a dry bed)
+
+    @property
+    def label(self) -> str:
+        """Dataset name: "sph.gauge_14m"."""
+        return f"{self.source}.{self.source_port}"
 
 
 def split_endpoint(text: str) -> tuple[str, str] | None:
@@ -83,6 +100,32 @@ def _endpoints(entry: Any, ports: Mapping[str, Mapping[str, Port]]) -> list[tupl
         raise ValueError(f"sizes differ: {src}.{out_port.name} carries {out_port.size} value(s), "
                          f"{dst}.{in_port.name} takes {in_port.size}")
     return ends
+
+
+def parse_records(entries: Any, components: Mapping[str, Component], source: str,
+                  key: str = "coupling.record") -> list[Probe]:
+    """The outputs a scene asks to record ("component.port", each an output port, once)."""
+    if not isinstance(entries, list):
+        raise SceneError(f"{source}: {key} = {entries!r}: expected a list of 'component.port' strings")
+    ports = {name: {p.name: p for p in c.ports()} for name, c in components.items()}
+    probes: list[Probe] = []
+    for k, entry in enumerate(entries):
+        endpoint = split_endpoint(entry) if isinstance(entry, str) else None
+        if endpoint is None:
+            raise _entry_error(source, key, k, entry, "expected 'component.port'")
+        component, port_name = endpoint
+        if component not in ports:
+            raise _entry_error(source, key, k, entry, f"no component {component!r} "
+                               f"(components: {', '.join(ports) or 'none'})")
+        port = ports[component].get(port_name)
+        if port is None or port.direction != "out":
+            raise _entry_error(source, key, k, entry, f"component {component!r} has no output "
+                               f"{port_name!r} ({_port_list(list(ports[component].values()))})")
+        probe = Probe(component, port.name, port.unit, port.size)
+        if probe in probes:
+            raise _entry_error(source, key, k, entry, "recorded twice")
+        probes.append(probe)
+    return probes
 
 
 def parse_connections(

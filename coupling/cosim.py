@@ -7,6 +7,7 @@
     order = "gauss-seidel"         # or "jacobi" (coupling.master)
     inputs = "hold"                # or "extrapolate" (coupling.master)
     sequence = ["ship", "fluid"]   # optional; default: the order of the [components.*] tables
+    record = ["fluid.gauge_14m"]   # optional: outputs recorded without feeding an input
 
     [components.ship]
     type = "ship"                  # coupling.components: ship, fmu, paddle, damping, or a registered type
@@ -14,12 +15,12 @@
     connections = ["ship.velocity -> fluid.velocity", "fluid.force -> ship.hydro_force"]
 
 (In TOML, `connections` must come before the first table, or it belongs to that table.)
-run_cosim writes every connection's signal to <out>/timeseries.h5.
+run_cosim writes every connection's signal, and every recorded output, to <out>/timeseries.h5.
 """
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Mapping
 
@@ -27,7 +28,7 @@ import numpy as np
 
 from coupling.component import Component
 from coupling.components import build_component
-from coupling.connections import Connection, parse_connections
+from coupling.connections import Connection, Probe, parse_connections, parse_records
 from coupling.master import INPUT_MODES, ORDERS, Master, MasterSettings, SignalRecord
 from sph_core.output import write_h5
 from sph_core.schema import SceneError, Table, read_toml
@@ -49,6 +50,7 @@ class CoSim:
     components: dict[str, Component]
     connections: list[Connection]
     description: str = ""
+    records: list[Probe] = field(default_factory=list)
 
     @property
     def end_time(self) -> float:
@@ -85,12 +87,14 @@ def cosim_from_dict(data: Mapping, source: str = "<scene>", base_dir: str | Path
     if not names:
         raise SceneError(f"{source}: components: at least one [components.<name>] table is needed")
     settings = _settings(coupling, names)
+    record = coupling.raw("record", [])
     coupling.done()
     components = {n: build_component(n, tables.table(n), Path(base_dir)) for n in names}
     tables.done()
     connections = parse_connections(root.raw("connections", []), components, source)
+    records = parse_records(record, components, source)
     root.done()
-    return CoSim(name, source, settings, components, connections, description)
+    return CoSim(name, source, settings, components, connections, description, records)
 
 
 def load_cosim(scene: str | Path | Mapping) -> CoSim:
@@ -106,17 +110,32 @@ def write_signals(path: Path, cosim: CoSim, record: SignalRecord) -> None:
     s = cosim.settings
     attrs = {"scene": cosim.name, "macro_step": s.macro_step, "order": s.order, "inputs": s.inputs,
              "sequence": json.dumps(list(s.sequence)),
-             "units": json.dumps({c.label: c.unit for c in cosim.connections} | {"time": "s"})}
+             "units": json.dumps({c.label: c.unit for c in [*cosim.connections, *cosim.records]} | {"time": "s"})}
     write_h5(path, record.arrays(), attrs)
 
 
-def run_cosim(cosim: CoSim, out: str | Path | None = None) -> dict[str, np.ndarray]:
+def run_cosim(cosim: CoSim, out: str | Path | None = None, progress: bool = False) -> dict[str, np.ndarray]:
     """Run the coupled scene; return {"time": ..., label: ...}. With `out`, write <out>/timeseries.h5,
-    also when the run fails part way (what was exchanged until then)."""
-    record = SignalRecord(cosim.connections)
+    also when the run fails part way (what was exchanged until then), and give every component
+    with a set_output(folder) method the folder <out>/<name> for its own files (SPH snapshots).
+    progress: a bar on stderr."""
+    import sys
+
+    from tqdm import tqdm
+
+    record = SignalRecord([*cosim.connections, *cosim.records])
+    s = cosim.settings
+    if out is not None:
+        for name, component in cosim.components.items():
+            if callable(getattr(component, "set_output", None)):
+                component.set_output(Path(out) / name)
+    bar = tqdm(total=cosim.end_time - s.start_time, unit="s", disable=not progress, file=sys.stderr,
+               mininterval=0.5, bar_format="{l_bar}{bar}| {n:.4g}/{total:.4g} s [{elapsed}<{remaining}]")
     try:
-        Master(cosim.components, cosim.connections, cosim.settings).run(record)
+        Master(cosim.components, cosim.connections, s, cosim.records).run(
+            record, on_step=lambda t: bar.update(t - s.start_time - bar.n))
     finally:
+        bar.close()
         if out is not None:
             write_signals(Path(out) / SIGNALS_FILE, cosim, record)
     return record.arrays()

@@ -22,7 +22,8 @@ How a component receives the line:
 Start: every component is initialised at start_time, then one pass in sequence order sets each
 component's inputs from the current outputs, so the values recorded at start_time are consistent
 along the sequence. The value of every connection (its source output) is recorded at start_time
-and after every macro step, in SignalRecord.
+and after every macro step, in SignalRecord, and so is every probe (an output recorded without
+feeding an input).
 """
 from __future__ import annotations
 
@@ -33,7 +34,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from coupling.component import Component, ComponentError, Value
-from coupling.connections import Connection
+from coupling.connections import Connection, Probe
 
 ORDERS = ("gauss-seidel", "jacobi")
 INPUT_MODES = ("hold", "extrapolate")
@@ -61,9 +62,9 @@ class MasterSettings:
 
 @dataclass
 class SignalRecord:
-    """Every connection's value at each exchange time; also kept when a run fails part way."""
+    """Every connection's (and probe's) value at each exchange time; also kept when a run fails part way."""
 
-    connections: Sequence[Connection]
+    connections: Sequence[Connection | Probe]
     times: list[float] = field(default_factory=list)
     values: dict[str, list[Value]] = field(default_factory=dict)
 
@@ -91,7 +92,7 @@ def read_outputs(component: Component, wanted: Sequence[Connection], t: float) -
         if v.size != c.size:
             raise ComponentError(f"component {c.source!r}: output {c.source_port!r} at t = {t:g} s has "
                                  f"{v.size} value(s), its port declares {c.size}")
-        if not np.all(np.isfinite(v)):
+        if c.must_be_finite and not np.all(np.isfinite(v)):
             raise ComponentError(f"component {c.source!r}: output {c.source_port!r} at t = {t:g} s is not finite: {v}")
         values[c.label] = float(v.reshape(())) if c.size == 1 else v.reshape(c.size)
     return values
@@ -101,14 +102,14 @@ class Master:
     """Steps coupled components by a fixed macro step and records every exchanged signal."""
 
     def __init__(self, components: Mapping[str, Component], connections: Sequence[Connection],
-                 settings: MasterSettings) -> None:
+                 settings: MasterSettings, probes: Sequence[Probe] = ()) -> None:
         if sorted(settings.sequence) != sorted(components):
             raise ValueError(f"sequence {list(settings.sequence)} must name each component once: {sorted(components)}")
         self.components = dict(components)
         self.connections = list(connections)
         self.settings = settings
         self._into = {name: [c for c in connections if c.target == name] for name in components}
-        self._from = {name: [c for c in connections if c.source == name] for name in components}
+        self._from = {name: [c for c in [*connections, *probes] if c.source == name] for name in components}
         self._takes_slopes = {name: callable(getattr(comp, "set_input_slopes", None))
                               for name, comp in components.items()}
 
@@ -147,8 +148,9 @@ class Master:
         else:
             component.set_inputs({port: start + 0.5 * H * slope for port, (start, slope) in lines.items()})
 
-    def run(self, record: SignalRecord) -> SignalRecord:
-        """Initialise, take settings.steps macro steps, finalise; record every exchange in `record`."""
+    def run(self, record: SignalRecord, on_step=None) -> SignalRecord:
+        """Initialise, take settings.steps macro steps, finalise; record every exchange in `record`;
+        on_step(t), if given, after each macro step."""
         s = self.settings
         try:
             now = self._initial_exchange(s.start_time)
@@ -163,6 +165,8 @@ class Master:
                     new.update(read_outputs(self.components[name], self._from[name], t + s.macro_step))
                 before, now = now, new
                 record.append(s.time(n + 1), now)
+                if on_step is not None:
+                    on_step(s.time(n + 1))
         finally:
             for name in s.sequence:
                 self.components[name].finalise()

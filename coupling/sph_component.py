@@ -5,19 +5,28 @@ Ports, from the SPH scene: for every wall group with motion = "external"
       and with an `axis`: <group>.speed [m/s] (1), the velocity along the axis
   out <group>.force [N] (dim), <group>.moment [N m] (1 or 3), <group>.displacement [m] (dim),
       and with an `axis`: <group>.axial_force [N] (1)
-and for every source: in <source>.jet_velocity [m/s] (1).
+for every source: in <source>.jet_velocity [m/s] (1); and for every [[monitors]] entry of the
+scene: out <monitor> (1) [m for surface and extent, Pa for pressure], e.g. a wave gauge's
+free-surface level, to record with the coupled scene's `record` list.
 Forces are what fluid and soil exert on the group (summed pair forces); in 2D they
 are per metre of span and are multiplied by `span` [m], the length of ship or paddle
 the section stands for. advance() subcycles with the solver's own time step and
-lands exactly on t + H; inputs are held over the macro step.
+lands exactly on t + H. Inputs are held over the macro step, or, after set_input_slopes (the
+master's inputs = "extrapolate"), follow u(t) + slope (t' - t) at the middle of each sub-step
+t' (the midpoint rule: second order in the sub-step). With set_output(folder) (run_cosim
+calls it with <out>/<name>), particle snapshots go there at the scene's [output]
+snapshot_interval (at the macro step that reaches it) and at the end.
 """
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
 
 from coupling.component import Component, ComponentError, Port
+from sph_core.monitors import UNITS, Monitors
+from sph_core.output import RunWriter
 
 
 class SPHComponent(Component):
@@ -38,13 +47,33 @@ class SPHComponent(Component):
             if m.axis is not None:
                 ports += [Port(f"{g}.speed", "m/s", "in", 1), Port(f"{g}.axial_force", "N", "out", 1)]
         ports += [Port(f"{s}.jet_velocity", "m/s", "in", 1) for s in solver.sources]
+        ports += [Port(m.name, UNITS[m.kind], "out", 1) for m in solver.scene.monitors]
         self._ports = ports
+        self._monitors = Monitors(solver) if solver.scene.monitors else None
+        self._writer = None
+        self._next_snapshot = math.inf
+        self._start, self._slopes = {}, {}
+
+    def set_output(self, folder: Path) -> None:
+        self._writer = RunWriter(folder, self.solver.scene.name)
+        self._writer.snapshot(self.solver)
+        self._next_snapshot = self.solver.t + (self.solver.scene.snapshot_interval or math.inf)
 
     def ports(self) -> list[Port]:
         return list(self._ports)
 
     def set_inputs(self, values) -> None:
         self.check_input_names(values)
+        self._start = dict(values)
+        self._slopes = {}
+        self._apply(values)
+
+    def set_input_slopes(self, slopes) -> None:
+        """d/dt of each input [unit/s] over the coming macro step, from the value set_inputs gave."""
+        self.check_input_names(slopes)
+        self._slopes = {k: np.asarray(v, dtype=float) for k, v in slopes.items() if np.any(np.asarray(v) != 0.0)}
+
+    def _apply(self, values) -> None:
         s = self.solver
         for key, v in values.items():
             target, quantity = key.split(".", 1)
@@ -66,10 +95,23 @@ class SPHComponent(Component):
         s = self.solver
         if abs(s.t - t) > 1e-9 * max(1.0, abs(t)):
             raise ComponentError(f"component {self.name!r}: asked to step from t = {t}, but it is at {s.t}")
-        s.advance_to(t + dt)
+        if self._slopes:
+            def inputs_at_midpoint(solver, h):
+                tau = solver.t + 0.5 * h - t
+                self._apply({k: np.asarray(self._start[k], dtype=float) + g * tau for k, g in self._slopes.items()})
+            s.advance_to(t + dt, before_step=inputs_at_midpoint)
+        else:
+            s.advance_to(t + dt)
         p = s.particles
         if not np.all(np.isfinite(p.vel)):
             raise ComponentError(f"component {self.name!r}: non-finite state at t = {s.t:.6g} s")
+        if self._writer is not None and s.t >= self._next_snapshot - 1e-9:
+            self._writer.snapshot(s)
+            self._next_snapshot += s.scene.snapshot_interval
+
+    def finalise(self) -> None:
+        if self._writer is not None and self._writer.last_time != self.solver.t:
+            self._writer.snapshot(self.solver)
 
     def get_outputs(self) -> dict:
         s = self.solver
@@ -83,6 +125,8 @@ class SPHComponent(Component):
             out[f"{m.group}.displacement"] = s.disp[k, : s.dim].copy()
             if m.axis is not None:
                 out[f"{m.group}.axial_force"] = float(np.dot(f, m.axis[: s.dim]))
+        if self._monitors is not None:
+            out.update(self._monitors.scene_values())
         return out
 
     def save_state(self):

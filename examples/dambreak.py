@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from examples._common import Stopwatch, pyplot, read_csv, save_figure
-from sph_core.bench import A, dambreak_dict
+from sph_core.cases import A, dambreak_dict
 from sph_core.output import read_timeseries
 from sph_core.run import run_scene
 from sph_core.scene import scene_from_dict

@@ -1,5 +1,6 @@
-"""`kolk bench`: particle-steps per second of a 2D dam break (seed sec. 3.1 geometry,
-refined to the requested particle count), with any effect switched off."""
+"""`kolk bench`: particle-steps per second of a 2D dam break (seed sec. 3.1 geometry) or of
+the Louvain erosional dam break (sec. 3.4, water on a soil bed, all soil effects), refined to
+the requested particle count, with any effect switched off; `shares` times each effect."""
 from __future__ import annotations
 
 import math
@@ -7,60 +8,106 @@ import time
 
 import numba
 
+from sph_core.cases import A, LOUVAIN_BED, LOUVAIN_EFFECTS, LOUVAIN_WATER, dambreak_dict, louvain_dict
 from sph_core.run import peak_rss_bytes
-from sph_core.scene import scene_from_dict
+from sph_core.scene import NEEDS, scene_from_dict
 from sph_core.solver import Solver
 
-A = 0.05715  # Martin & Moyce column width [m]
+CASES = ("dambreak", "louvain")
+EFFECTS = {"dambreak": ("gravity", "viscosity", "xsph"), "louvain": LOUVAIN_EFFECTS}
 
 
-def dambreak_dict(dx: float, effects: dict, end_time: float = 1.0) -> dict:
-    """Martin & Moyce column (a x 2a) in a 15a long tank, hydrostatic start."""
-    return {
-        "scene": {"name": "dambreak_2d", "dim": 2, "dx": dx, "end_time": end_time},
-        "domain": {"min": [-4 * dx, -4 * dx], "max": [15 * A + 4 * dx, 3 * A]},
-        "materials": [{"name": "water", "rho0": 1000.0, "viscosity": 1.0e-3}],
-        "blocks": [
-            {"name": "column", "kind": "box", "material": "water", "min": [0.0, 0.0], "max": [A, 2 * A]},
-            {"name": "tank", "kind": "tank", "material": "water", "wall": "tank",
-             "min": [0.0, 0.0], "max": [15 * A, 3 * A]},
-        ],
-        "initial": {"hydrostatic_level": 2 * A},
-        "effects": effects,
-    }
+def _spacing(case: str, particles: int) -> float:
+    """dx giving about `particles` particles: fluid area / dx^2 plus walls 3 dx thick."""
+    if case == "dambreak":
+        area, wall_length = 2 * A * A, 21 * A
+    else:
+        (lw, hw), (ls, hs) = LOUVAIN_WATER, LOUVAIN_BED
+        area, wall_length = lw * hw + ls * hs, ls + 2 * 2.5 * (hs + hw)
+    a, b, c = float(particles), -3 * wall_length, -area
+    return (-b + math.sqrt(b * b - 4 * a * c)) / (2 * a)
 
 
-def bench(particles: int = 20000, off: str = "", threads: int | None = None,
-          sim_time: float = 0.02, warmup_steps: int = 5) -> dict:
-    if threads is not None:
-        numba.set_num_threads(threads)
-    effects = {"gravity": {}, "viscosity": {}, "xsph": {}}
+def effects_without(case: str, off: str) -> list[str]:
+    """The case's effects less those named in `off` (comma-separated) and those that need them."""
+    effects = list(EFFECTS[case])
     for name in filter(None, (x.strip() for x in off.split(","))):
         if name not in effects:
-            raise ValueError(f"--off: unknown effect {name!r} (known: {', '.join(effects)})")
-        effects.pop(name)
-    # fluid 2 a^2 / dx^2 plus walls about 3 (15 a + 6 a) / dx: solve for dx
-    a, b, c = float(particles), -3 * 21 * A, -2 * A * A
-    dx = (-b + math.sqrt(b * b - 4 * a * c)) / (2 * a)
+            raise ValueError(f"--off: unknown effect {name!r} for {case} (known: {', '.join(effects)})")
+        effects.remove(name)
+    return [e for e in effects if all(n in effects for n in NEEDS.get(e, ()))]
+
+
+def _solver(case: str, dx: float, effects: list[str]) -> Solver:
+    if case == "dambreak":
+        return Solver(scene_from_dict(dambreak_dict(dx, {e: {} for e in effects})))
+    return Solver(scene_from_dict(louvain_dict(dx, effects)))
+
+
+def bench(particles: int = 20000, off: str = "", threads: int | None = None, sim_time: float | None = None,
+          warmup_steps: int = 5, case: str = "dambreak", steps: int | None = None) -> dict:
+    """Step for sim_time (default 0.02 s for the dam break) or a fixed number of steps (the
+    default for the Louvain case, whose viscous time step is about 1e-5 s)."""
+    if case not in CASES:
+        raise ValueError(f"unknown bench case {case!r} (known: {', '.join(CASES)})")
+    if threads is not None:
+        numba.set_num_threads(threads)
+    effects = effects_without(case, off)
+    if sim_time is None and steps is None:
+        sim_time, steps = (0.02, None) if case == "dambreak" else (None, 200)
+    dx = _spacing(case, particles)
     t0 = time.perf_counter()
-    solver = Solver(scene_from_dict(dambreak_dict(dx, effects)))
+    solver = _solver(case, dx, effects)
     for _ in range(warmup_steps):
         solver.step()
     compile_s = time.perf_counter() - t0
     steps0, t_sim0 = solver.steps, solver.t
     t1 = time.perf_counter()
-    solver.advance_to(t_sim0 + sim_time)
+    if steps is not None:
+        for _ in range(steps):
+            solver.step()
+    else:
+        solver.advance_to(t_sim0 + sim_time)
     wall = time.perf_counter() - t1
     n = solver.particles.n
-    steps = solver.steps - steps0
-    return {"case": "dambreak_2d", "dx": dx, "particles": n, "effects": sorted(effects),
-            "steps": steps, "sim_time": sim_time, "wall_s": wall, "compile_s": compile_s,
-            "particle_steps_per_s": n * steps / wall, "threads": numba.get_num_threads(),
-            "threading_layer": numba.threading_layer(), "peak_rss_bytes": peak_rss_bytes()}
+    taken = solver.steps - steps0
+    return {"case": case, "dx": dx, "particles": n, "effects": sorted(effects),
+            "steps": taken, "sim_time": solver.t - t_sim0, "wall_s": wall, "compile_s": compile_s,
+            "step_ms": 1e3 * wall / taken, "particle_steps_per_s": n * taken / wall,
+            "threads": numba.get_num_threads(), "threading_layer": numba.threading_layer(),
+            "peak_rss_bytes": peak_rss_bytes()}
+
+
+def shares(particles: int = 20000, threads: int | None = None, case: str = "louvain", steps: int = 200,
+           repeats: int = 3) -> dict:
+    """Wall time per step with all effects, and the share of it each effect costs: 1 - t(without
+    it) / t(all), medians of `repeats` runs of `steps` steps each. Switching an effect off also
+    switches off those that need it (suspension needs soil); its share includes theirs."""
+    def median_step_ms(off: str) -> tuple[float, dict]:
+        runs = [bench(particles, off, threads, case=case, steps=steps) for _ in range(repeats)]
+        return sorted(r["step_ms"] for r in runs)[repeats // 2], runs[0]
+
+    full_ms, base = median_step_ms("")
+    effects = base["effects"]
+    rows = []
+    for name in effects:
+        ms, run = median_step_ms(name)
+        rows.append({"effect": name, "also_off": sorted(set(effects) - set(run["effects"]) - {name}),
+                     "step_ms_without": ms, "share": 1.0 - ms / full_ms})
+    return {"case": case, "particles": base["particles"], "threads": base["threads"], "steps": steps,
+            "repeats": repeats, "step_ms": full_ms, "effects": effects, "shares": rows}
 
 
 def describe(r: dict) -> str:
-    return (f"2D dam break, {r['particles']} particles, effects {', '.join(r['effects']) or 'none'}: "
+    what = {"dambreak": "2D dam break", "louvain": "2D Louvain erosional dam break"}[r["case"]]
+    if "shares" in r:
+        lines = [f"{what}, {r['particles']} particles, {r['threads']} thread(s): {r['step_ms']:.2f} ms a step "
+                 f"with {', '.join(r['effects'])} (median of {r['repeats']} x {r['steps']} steps)"]
+        for s in r["shares"]:
+            also = f" (and {', '.join(s['also_off'])}, which need it)" if s["also_off"] else ""
+            lines.append(f"  {s['effect']:>11}: {100 * s['share']:5.1f} % of the step{also}")
+        return "\n".join(lines)
+    return (f"{what}, {r['particles']} particles, effects {', '.join(r['effects']) or 'none'}: "
             f"{r['steps']} steps in {r['wall_s']:.2f} s on {r['threads']} thread(s) = "
             f"{r['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s "
             f"(build + compile + warm-up {r['compile_s']:.1f} s)")

@@ -1,4 +1,4 @@
-"""Particle blocks: lattice positions for boxes, tanks, annuli and cylinders.
+"""Particle blocks: lattice positions for boxes, tanks, polygons, annuli and cylinders.
 
 All generators return (n, 3) positions (z = 0 in 2D). Lattice points sit at cell
 centres, lower + (i + 1/2) dx, so a box [0, a] holds round(a / dx) particles per row
@@ -39,6 +39,35 @@ def tank(lower, upper, dx: float, layers: int, open_top: bool = True) -> np.ndar
     p = box(outer_lo, outer_hi, dx)[:, :dim]
     inside = np.all((p > lo) & (p < hi), axis=1)
     return _pad3(p[~inside])
+
+
+def inside_polygon(points: np.ndarray, vertices: np.ndarray) -> np.ndarray:
+    """Even-odd rule with half-open edges, each evaluated from its lower end whatever the
+    polygon's orientation: a point on an edge shared by two polygons belongs to exactly one."""
+    x, y = points[:, 0], points[:, 1]
+    inside = np.zeros(points.shape[0], dtype=bool)
+    n = vertices.shape[0]
+    for k in range(n):
+        (x1, y1), (x2, y2) = vertices[k], vertices[(k + 1) % n]
+        if y1 == y2:
+            continue
+        if (y1, x1) > (y2, x2):
+            (x1, y1), (x2, y2) = (x2, y2), (x1, y1)
+        crosses = (y1 > y) != (y2 > y)
+        x_edge = x1 + (y - y1) * (x2 - x1) / (y2 - y1)
+        inside ^= crosses & (x < x_edge)
+    return inside
+
+
+def polygon(vertices, dx: float) -> np.ndarray:
+    """2D lattice points inside the polygon `vertices` ((m, 2), either orientation), on
+    the global lattice (k + 1/2) dx, so polygons and boxes whose corners are multiples
+    of dx tile without overlap."""
+    v = np.asarray(vertices, float)
+    lo = np.floor(v.min(axis=0) / dx) * dx
+    hi = np.ceil(v.max(axis=0) / dx) * dx
+    p = box(lo, hi, dx)
+    return p[inside_polygon(p, v)]
 
 
 def annulus(center, r_inner: float, r_outer: float, dx: float, length: float = 0.0) -> np.ndarray:

@@ -31,8 +31,9 @@ class FluidWalls(NamedTuple):
 
 @njit(cache=True, parallel=True, error_model="numpy")
 def rates_pass(pos, vel, vel_visc, rho, mass, movable, mat, keys, cell_start, nx, ny, nz, h,
-               sigma, xsph, visc, susp, drho, xsph_dv, strain, conc):
-    """Continuity (eq. 2), the XSPH velocity correction (eq. 13, Monaghan's sign),
+               sigma, xsph, visc, susp, diff, drho, xsph_dv, strain, conc):
+    """Continuity (eq. 2) with, when on, density diffusion (physics/density_diffusion),
+    the XSPH velocity correction (eq. 13, Monaghan's sign),
     the strain rate eps of eq. 7 (only when viscous stress is on), the latter from
     vel_visc: the velocity, or at wall particles its no-slip extrapolation, and (only
     with the suspension model) the soil concentration of eq. 16, Shepard-interpolated
@@ -45,6 +46,7 @@ def rates_pass(pos, vel, vel_visc, rho, mass, movable, mat, keys, cell_start, nx
         if visc is not None:
             ai, bi, ci = vel_visc[i, 0], vel_visc[i, 1], vel_visc[i, 2]
         d = 0.0
+        dd = 0.0
         sx = sy = sz = 0.0
         gxx = gxy = gxz = gyx = gyy = gyz = gzx = gzy = gzz = 0.0
         c_soil = c_all = 0.0
@@ -71,6 +73,10 @@ def rates_pass(pos, vel, vel_visc, rho, mass, movable, mat, keys, cell_start, nx
                 dq = vel[j, 2] - wi
                 mj = mass[j]
                 d -= mj * (du * dwx + dv * dwy + dq * dwz)
+                if diff is not None:
+                    if movable[i] and movable[j] and mat[j] == mat[i]:
+                        rho_h = -diff.rho0_c2[mat[i]] * (diff.gx * rx + diff.gy * ry + diff.gz * rz)
+                        dd -= (rho[j] - rho[i] - rho_h) * f * mj / rho[j]
                 if xsph is not None:
                     c = mj / rho[j] * w(r, h, sigma)
                     sx += c * du
@@ -97,6 +103,8 @@ def rates_pass(pos, vel, vel_visc, rho, mass, movable, mat, keys, cell_start, nx
                         if susp.is_soil[mat[j]]:
                             c_soil += vw
         drho[i] = d
+        if diff is not None:
+            drho[i] += diff.coef * dd
         if xsph is not None:
             e = xsph.eps if movable[i] else 0.0
             xsph_dv[i, 0] = e * sx

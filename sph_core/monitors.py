@@ -1,6 +1,7 @@
 """Monitors sampled during a run: kinetic energy, peak speed, time step, and the
 scene's own probes (extent of a material, SPH-interpolated pressure at a point, the
-free-surface level above a point)."""
+free-surface level above a point, the bed level of a soil at a point and its scour: the
+depth of the bed below its level at the start, positive where eroded)."""
 from __future__ import annotations
 
 import math
@@ -89,6 +90,27 @@ def surface_level(pos, mass, rho, group, mat, material, point, h, sigma, z_lo, z
 
 
 @njit(cache=True)
+def bed_level(pos, group, mat, material, conc, upper, point, dx):
+    """Top of the bed above the horizontal `point`: the highest centre + dx/2 of the movable
+    particles of `material` within a dx-wide column around it, counting, when conc is given
+    (the suspension model), only those in the soil phase (c >= upper); nan if none."""
+    up = point.size
+    best = -math.inf
+    for i in range(group.size):
+        if group[i] >= 0 or mat[i] != material:
+            continue
+        if conc.size and conc[i] < upper:
+            continue
+        inside = True
+        for c in range(up):
+            if abs(pos[i, c] - point[c]) > 0.5 * dx:
+                inside = False
+        if inside and pos[i, up] > best:
+            best = pos[i, up]
+    return best + 0.5 * dx if best > -math.inf else math.nan
+
+
+@njit(cache=True)
 def fluid_energy(vel, mass, group):
     """(kinetic energy [J or J/m in 2D], max speed [m/s]) of the fluid particles."""
     ke = 0.0
@@ -100,6 +122,9 @@ def fluid_energy(vel, mass, group):
         ke += 0.5 * mass[i] * v2
         vmax = max(vmax, v2)
     return ke, math.sqrt(vmax)
+
+
+UNITS = {"extent": "m", "surface": "m", "bed": "m", "scour": "m", "pressure": "Pa"}  # of each monitor kind's value
 
 
 class Monitors:
@@ -118,12 +143,28 @@ class Monitors:
                 self.specs.append((m.name, m.kind, mat, np.array(m.point)))
         lo, hi = s.domain
         self.z_range = (lo[-1], hi[-1])
+        # scour monitor -> bed level when the monitors are made (the run's start)
+        self.bed0 = {spec[0]: self._bed(spec) for spec in self.specs if spec[1] == "scour"}
+
+    def _bed(self, spec) -> float:
+        s, (_, _, mat, point) = self.solver, spec
+        p = s.particles
+        upper = s.susp.upper if s.susp is not None else 1.0
+        return bed_level(p.pos, p.group, p.mat, mat, s.conc, upper, point, s.scene.dx)
 
     def values(self, dt: float) -> dict:
         s = self.solver
         p = s.particles
         ke, vmax = fluid_energy(p.vel, p.mass, p.group)
         out = {"kinetic_energy": ke, "max_speed": vmax, "dt": dt, "steps": float(s.steps)}
+        out.update(self.scene_values())
+        return out
+
+    def scene_values(self) -> dict:
+        """The scene's [[monitors]] by name."""
+        s = self.solver
+        p = s.particles
+        out = {}
         pressure = None
         for spec in self.specs:
             if spec[1] == "extent":
@@ -133,6 +174,10 @@ class Monitors:
                 _, _, mat, point = spec
                 out[spec[0]] = surface_level(p.pos, p.mass, p.rho, p.group, p.mat, mat, point, s.h,
                                              s.sigma, self.z_range[0], self.z_range[1], 0.25 * s.scene.dx)
+            elif spec[1] == "bed":
+                out[spec[0]] = self._bed(spec)
+            elif spec[1] == "scour":
+                out[spec[0]] = self.bed0[spec[0]] - self._bed(spec)
             else:
                 if pressure is None:
                     pressure = s.pressure()

@@ -41,6 +41,8 @@ def _block_positions(scene: Scene, b) -> np.ndarray:
         return geometry.box(p["min"], p["max"], dx)
     if b.kind == "tank":
         return geometry.tank(p["min"], p["max"], dx, p["layers"], p["open_top"])
+    if b.kind == "polygon":
+        return geometry.polygon(p["vertices"], dx)
     if b.kind == "annulus":
         return geometry.annulus(p["center"], p["r_inner"], p["r_outer"], dx, p["length"])
     f = Path(scene.source).parent / p["file"]

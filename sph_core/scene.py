@@ -14,16 +14,20 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from sph_core.physics.body_force.gravity import G
+from sph_core.physics.damping.zone import RATE as DAMPING_RATE
+from sph_core.physics.density_diffusion.fourtakas import DELTA as DIFFUSION_DELTA
 from sph_core.physics.soil.mohr_coulomb import COHESION, MU_MAX
 from sph_core.physics.suspension.chezy import CF, LOWER, UPPER
 from sph_core.physics.turbulence.smagorinsky import CS
 from sph_core.physics.xsph.monaghan import EPS as XSPH_EPS
 from sph_core.schema import SceneError, Table, is_numbers, read_toml
 
-BLOCK_KINDS = ("box", "tank", "annulus", "hdf5")
+BLOCK_KINDS = ("box", "tank", "polygon", "annulus", "hdf5")
 MOTION_KINDS = ("fixed", "constant", "table", "external")
-MONITOR_KINDS = ("extent", "pressure", "surface")
+MONITOR_KINDS = ("extent", "pressure", "surface", "bed", "scour")
 WALL_MODELS = ("generalised", "dynamic")  # see sph_core/walls.py
 WALL_LAYERS = 3  # wall thickness in particles: covers the support h = 2.4 dx
 
@@ -142,6 +146,8 @@ def _effects(t: Table | None, dim: int) -> dict:
                                  "cs": e.number("cs", CS, min=0.0)},
         "soil": lambda e: {"model": e.string("model", "mohr-coulomb", choices=("mohr-coulomb",))},
         "suspension": _suspension,
+        "damping": lambda e: _damping(e, dim),
+        "density_diffusion": lambda e: {"delta": e.number("delta", DIFFUSION_DELTA, min=0.0)},
     }
     for name in list(t.data):
         if name not in parsers:
@@ -161,6 +167,13 @@ def _suspension(e: Table) -> dict:
     if not out["lower"] < out["upper"] < 1.0:
         raise e.fail("upper", out["upper"], f"need lower = {out['lower']} < upper < 1")
     return out
+
+
+def _damping(e: Table, dim: int) -> dict:
+    start, end = e.vector("start", dim), e.vector("end", dim)
+    if start == end:
+        raise e.fail("end", list(end), "must differ from start (the zone has a length)")
+    return {"start": _pad(start, dim), "end": _pad(end, dim), "rate": e.number("rate", DAMPING_RATE, min=0.0)}
 
 
 # effect -> effects it needs: the soil laws set the viscosity of the viscous stress
@@ -214,6 +227,8 @@ def _block(b: Table, dim: int, materials: list[str]) -> Block:
         if kind == "tank":
             params["layers"] = b.integer("layers", WALL_LAYERS, min=1)
             params["open_top"] = b.boolean("open_top", True)
+    elif kind == "polygon":
+        params["vertices"] = _vertices(b, dim)
     elif kind == "annulus":
         params["center"] = b.vector("center", dim)
         params["r_inner"] = b.number("r_inner", 0.0, min=0.0)
@@ -232,6 +247,20 @@ def _block(b: Table, dim: int, materials: list[str]) -> Block:
         raise b.fail("wall", None, "a tank is a wall block: give it a wall group name")
     b.done()
     return block
+
+
+def _vertices(b: Table, dim: int) -> tuple:
+    """[[x, z], ...] of a 2D polygon: three or more distinct points, not all on a line."""
+    v = b.raw("vertices")
+    if dim != 2:
+        raise b.fail("kind", "polygon", "polygon blocks are 2D (dim = 2)")
+    if not (isinstance(v, list) and len(v) >= 3 and all(is_numbers(x, 2) for x in v)):
+        raise b.fail("vertices", v, "expected a list of three or more [x, z] points")
+    x, z = (np.array([p[k] for p in v], float) for k in (0, 1))
+    area = 0.5 * abs(np.dot(x, np.roll(z, -1)) - np.dot(z, np.roll(x, -1)))
+    if not area > 0.0:
+        raise b.fail("vertices", v, "the polygon encloses no area")
+    return tuple(tuple(float(c) for c in p) for p in v)
 
 
 def _pad(v, dim):
@@ -308,8 +337,10 @@ def _monitor(t: Table, dim: int, materials: list[str]) -> Monitor:
         if t.has("region_min") or t.has("region_max"):
             region = (t.vector("region_min", dim), t.vector("region_max", dim))
         m = replace(m, axis=axis, region=region)
-    elif kind == "surface":
+    elif kind in ("surface", "bed", "scour"):
         m = replace(m, point=t.vector("point", dim - 1))  # horizontal coordinates
+        if kind != "surface" and mat is None:
+            raise t.fail("material", None, f"a {kind} monitor needs the soil material whose top it finds")
     else:
         m = replace(m, point=t.vector("point", dim))
     t.done()

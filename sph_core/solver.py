@@ -12,6 +12,8 @@ from sph_core.kernel import SUPPORT_PER_DX, normalisation
 from sph_core.neighbours import cell_keys, counting_sort, gather_rows, make_grid
 from sph_core.particles import STATE, build_particles, init_hydrostatic
 from sph_core.physics.body_force.gravity import Gravity
+from sph_core.physics.damping.zone import damp_velocities, damping_zone_for
+from sph_core.physics.density_diffusion.fourtakas import density_diffusion_for
 from sph_core.physics.eos.tait import tait_for
 from sph_core.physics.soil.mohr_coulomb import mohr_coulomb_for
 from sph_core.physics.suspension.chezy import SOIL, WATER, chezy_for, phase_labels
@@ -37,6 +39,7 @@ RECORDS = {
     "turbulence": lambda s, e: smagorinsky_for(e["cs"], SUPPORT_PER_DX * s.dx),
     "soil": lambda s, e: mohr_coulomb_for(s.materials),
     "suspension": lambda s, e: chezy_for(s.materials, e["cf"], e["lower"], e["upper"]),
+    "damping": lambda s, e: damping_zone_for(e["start"], e["end"], e["rate"]),
 }
 
 
@@ -96,11 +99,15 @@ class Solver:
         r = effect_records(scene)
         self.gravity, self.visc, self.xsph = r["gravity"], r["viscosity"], r["xsph"]
         self.turb, self.soil, self.susp = r["turbulence"], r["soil"], r["suspension"]
+        self.damping = r["damping"]
         self.groups = list(dict.fromkeys(b.wall for b in scene.blocks if b.wall is not None))
         rho0 = np.array([m.rho0 for m in scene.materials])
         self.particles = p = build_particles(scene, rho0, self.groups)
         self.v_max, self.v_max_source = self._v_max()
         self.eos = tait_for(rho0, self.v_max)
+        dd = scene.effects.get("density_diffusion")
+        self.diffusion = (density_diffusion_for(dd["delta"], self.h, self.eos, self.gravity)
+                          if dd is not None else None)
         several_rho0 = np.unique(rho0[p.mat[p.group < 0]]).size > 1  # e.g. water and soil
         if scene.hydrostatic_level is not None:
             gz = self.gravity[self.dim - 1] if self.gravity else 0.0
@@ -270,7 +277,7 @@ class Solver:
             vel_visc = self.vel_visc
         rates_pass(p.pos, p.vel, vel_visc, p.rho, p.mass, p.movable, p.mat, self.keys,
                    self.cell_start, g.nx, g.ny, g.nz, self.h, self.sigma, self.xsph, self.visc,
-                   self.susp, self.drho, self.xsph_dv, self.strain, self.conc)
+                   self.susp, self.diffusion, self.drho, self.xsph_dv, self.strain, self.conc)
         if self.no_slip:
             wall_strain_pass(p.pos, p.mass, p.rho, p.group, self.keys, self.cell_start,
                              g.nx, g.ny, g.nz, self.h, self.sigma, self.strain)
@@ -313,15 +320,19 @@ class Solver:
         self._sort()
         self._acceleration()
         kick(p.vel, self.acc, p.movable, dt)
+        if self.damping is not None:
+            damp_velocities(p.pos, p.vel, p.movable, self.damping, dt)
         if self.sources:
             self._impose_jets()
         self.t += dt
         self.steps += 1
         return dt
 
-    def advance_to(self, t_end: float, on_step=None, max_steps: int | None = None) -> None:
+    def advance_to(self, t_end: float, on_step=None, max_steps: int | None = None,
+                   before_step=None) -> None:
         """Step until t_end exactly (the last two steps share what remains), or until
-        max_steps steps have been taken."""
+        max_steps steps have been taken; before_step(solver, dt) and on_step(solver), if
+        given, are called around each step."""
         tol = 1e-12 * max(1.0, abs(t_end))
         taken = 0
         while t_end - self.t > tol and (max_steps is None or taken < max_steps):
@@ -331,6 +342,8 @@ class Solver:
                 dt = remaining
             elif remaining < 2.0 * dt:
                 dt = 0.5 * remaining
+            if before_step is not None:
+                before_step(self, dt)
             self.step(dt)
             taken += 1
             if on_step is not None:

@@ -87,7 +87,7 @@ def test_disabled_effects_allocate_nothing():
     d = _tiny()
     d["effects"] = {"gravity": {}}
     s = Solver(scene_from_dict(d, "tiny"))
-    assert s.visc is None and s.xsph is None
+    assert s.visc is None and s.xsph is None and s.diffusion is None and s.damping is None
     assert s.strain.size == 0 and s.tau_rho2.size == 0 and s.mu_eff.size == 0 and s.xsph_dv.size == 0
     on = Solver(scene_from_dict(_tiny(), "tiny"))
     assert on.strain.shape == (on.particles.n, 6)
@@ -101,3 +101,20 @@ def _tiny():
                        {"kind": "tank", "material": "water", "wall": "tank", "min": [0, 0], "max": [0.4, 0.3]}],
             "effects": {"gravity": {}, "viscosity": {}, "xsph": {}},
             "output": {"monitor_interval": 0.0005}}
+
+
+def test_bench_louvain_times_each_effect_and_drops_what_needs_it(capsys):
+    from sph_core.bench import effects_without, shares
+
+    assert main(["bench", "--case", "louvain", "--particles", "1500", "--steps", "2", "--json"]) == 0
+    r = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert r["effects"] == sorted(["gravity", "viscosity", "xsph", "turbulence", "soil", "suspension"])
+    assert r["steps"] == 2 and 1000 < r["particles"] < 2500
+    # the suspension model needs the soil model; viscosity is needed by all three soil laws
+    assert "suspension" not in effects_without("louvain", "soil")
+    assert effects_without("louvain", "viscosity") == ["gravity", "xsph"]
+    s = shares(particles=1500, steps=1, repeats=1)
+    assert [x["effect"] for x in s["shares"]] == s["effects"]
+    assert next(x for x in s["shares"] if x["effect"] == "soil")["also_off"] == ["suspension"]
+    assert main(["bench", "--case", "louvain", "--off", "sand"]) == 2
+    assert "unknown effect 'sand'" in capsys.readouterr().err

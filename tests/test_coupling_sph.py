@@ -51,3 +51,22 @@ def test_unknown_sph_port_is_a_scene_error(tmp_path):
 
     with pytest.raises(SceneError, match="hull.speed"):
         load_cosim(tmp_path / "bad.toml")
+
+
+def test_extrapolated_inputs_follow_their_slope_inside_the_macro_step():
+    from coupling.cosim import load_cosim as load
+
+    sph = load(DATA / "ship_piston.toml").components["sph"]
+    sph.initialise(0.0)
+    H, a = 0.02, 3.0  # piston accelerating at a [m/s^2] from rest
+    sph.set_inputs({"piston.speed": 0.0})
+    sph.set_input_slopes({"piston.speed": a})
+    sph.advance(0.0, H)
+    s = sph.solver
+    assert s.steps > 5  # sub-steps inside the macro step
+    # midpoint rule on a linear velocity: the displacement a H^2 / 2 exactly
+    assert s.disp[s.group_index("piston"), 0] == pytest.approx(0.5 * a * H * H, rel=1e-12)
+    # held inputs: a new set_inputs drops the slopes
+    sph.set_inputs({"piston.speed": 0.0})
+    sph.advance(H, H)
+    assert s.disp[s.group_index("piston"), 0] == pytest.approx(0.5 * a * H * H, rel=1e-12)

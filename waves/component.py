@@ -31,10 +31,12 @@ _TIME_TOLERANCE = 1e-9  # relative mismatch allowed between advance's t and the 
 class PaddleComponent(Component):
     """A flap or piston paddle driven by a FlapMotion or PistonMotion."""
 
-    def __init__(self, motion: FlapMotion | PistonMotion, name: str = "paddle") -> None:
+    def __init__(self, motion: FlapMotion | PistonMotion, name: str = "paddle", wave=None) -> None:
+        """wave: the RegularWave the motion was made for, kept for analysis (optional)."""
         if not isinstance(motion, (FlapMotion, PistonMotion)):
             raise TypeError(f"motion must be a FlapMotion or PistonMotion, got {type(motion).__name__}")
         self.motion = motion
+        self.wave = wave
         self.name = name
         self._time = 0.0
 

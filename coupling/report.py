@@ -1,0 +1,74 @@
+"""`kolk report RUN`: the time series a run wrote (RUN/timeseries.h5), plotted and summed up.
+
+Every dataset but "time" is a signal: one panel each (a vector signal, one line per component)
+in RUN/report.png, and start, end, min and max of each in the summary."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from sph_core.output import atomic_path_write
+from sph_core.schema import SceneError
+
+MAX_PANELS = 16  # signals plotted; the summary has them all
+
+
+def read_run(folder: Path) -> tuple[dict, dict]:
+    """({name: array}, {name: unit}) of folder/timeseries.h5."""
+    path = Path(folder) / "timeseries.h5"
+    if not path.is_file():
+        raise SceneError(f"{path}: no such file (give the output folder of `kolk run`)")
+    with h5py.File(path, "r") as f:
+        data = {k: np.asarray(f[k], dtype=np.float64) for k in f}
+        units = json.loads(f.attrs["units"]) if "units" in f.attrs else {}
+    if "time" not in data:
+        raise SceneError(f"{path}: no 'time' dataset")
+    return data, units
+
+
+def summary(data: dict, units: dict) -> dict:
+    out = {}
+    for name, v in data.items():
+        if name == "time" or v.size == 0:
+            continue
+        v2 = v.reshape(v.shape[0], -1)
+        out[name] = {"unit": units.get(name, ""), "start": v2[0].tolist(), "end": v2[-1].tolist(),
+                     "min": np.nanmin(v2, axis=0).tolist(), "max": np.nanmax(v2, axis=0).tolist()}
+    return out
+
+
+def report(folder: Path) -> dict:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    data, units = read_run(folder)
+    stats = summary(data, units)
+    names = list(stats)[:MAX_PANELS]
+    t = data["time"]
+    fig, axes = plt.subplots(len(names), 1, figsize=(8, 1.9 * len(names) + 0.5), sharex=True, squeeze=False)
+    for ax, name in zip(axes[:, 0], names):
+        ax.plot(t, data[name].reshape(t.size, -1), lw=1)
+        ax.set_ylabel(f"[{stats[name]['unit']}]" if stats[name]["unit"] else "")
+        ax.set_title(name, fontsize=8)
+    axes[-1, 0].set_xlabel("t [s]")
+    fig.tight_layout()
+    figure = Path(folder) / "report.png"
+    atomic_path_write(figure, lambda p: fig.savefig(p, dpi=110, format="png"))
+    plt.close(fig)
+    return {"run": str(folder), "samples": int(t.size), "t_end": float(t[-1]) if t.size else 0.0,
+            "signals": stats, "figure": str(figure)}
+
+
+def describe(r: dict) -> str:
+    lines = [f"{r['run']}: {r['samples']} samples to t = {r['t_end']:.4g} s"]
+    for name, s in r["signals"].items():
+        fmt = lambda xs: ", ".join(f"{x:.4g}" for x in xs)  # noqa: E731
+        lines.append(f"  {name} [{s['unit']}]: start {fmt(s['start'])}, end {fmt(s['end'])}, "
+                     f"min {fmt(s['min'])}, max {fmt(s['max'])}")
+    lines.append(f"figure: {r['figure']}")
+    return "\n".join(lines)

@@ -1,0 +1,1 @@
+"""Density diffusion in the continuity equation."""

@@ -1,0 +1,82 @@
+"""The unberthing scene (seed sec. 4.1) end to end at its own resolution for 0.3 s: the ship's jet
+drives the thruster source, its sway the hull; scour monitors, snapshots and the report."""
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from coupling.cli import main
+from coupling.cosim import cosim_from_dict, run_cosim
+from coupling.report import report
+from sph_core.monitors import bed_level
+from sph_core.schema import read_toml
+
+SCENES = Path(__file__).resolve().parents[1] / "scenes"
+
+
+@pytest.fixture(scope="module")
+def unberthing(tmp_path_factory):
+    path = SCENES / "unberthing_2d.toml"
+    data = read_toml(path)
+    data["coupling"]["end_time"] = 0.3
+    cosim = cosim_from_dict(data, str(path), path.parent)
+    out = tmp_path_factory.mktemp("unberthing")
+    series = run_cosim(cosim, out=out)
+    return cosim, series, out
+
+
+def test_only_the_named_components_are_built(unberthing):
+    cosim, _, _ = unberthing
+    assert sorted(cosim.components) == ["fluid", "ship"]
+
+
+def test_tunnel_water_takes_the_ship_jet_velocity(unberthing):
+    cosim, series, _ = unberthing
+    solver = cosim.components["fluid"].solver
+    p = solver.particles
+    v_jet = series["ship.jet_velocity->fluid.tunnel.jet_velocity"]
+    assert 0.0 < v_jet[-1] < 8.9  # ramping up to the rated v_T = 8.84 m/s (eq. 18)
+    k = solver.sources.index("tunnel")
+    lo, hi = solver.source_lower0[k] + solver.disp[solver.group_index("hull")], solver.source_upper0[k]
+    inside = (p.group < 0) & np.all((p.pos[:, :2] >= lo[:2]) & (p.pos[:, :2] <= hi[:2]), axis=1)
+    assert inside.sum() > 100
+    # the jet blows towards the quay (-x); Gauss-Seidel: at the ship's speed after the step
+    assert np.allclose(p.vel[inside, 0], -v_jet[-1], rtol=1e-12)
+    assert np.allclose(p.vel[inside, 1], 0.0)
+
+
+def test_hull_sways_with_the_ship(unberthing):
+    cosim, series, _ = unberthing
+    solver = cosim.components["fluid"].solver
+    v = series["ship.velocity->fluid.hull.speed"]
+    # Gauss-Seidel, inputs held: the hull moves with each step's new ship velocity
+    assert solver.disp[solver.group_index("hull"), 0] == pytest.approx(np.sum(v[1:]) * 0.1, rel=1e-9)
+    # the ship accelerates, so the held end-of-step velocities are an upper sum of its own sway
+    assert 0.0 < series["ship.displacement"][-1] < solver.disp[solver.group_index("hull"), 0]
+
+
+def test_scour_snapshots_and_report(unberthing, capsys):
+    _, series, out = unberthing
+    scour = series["fluid.scour_x0_5"]
+    assert scour[0] == 0.0 and np.all(np.isfinite(scour))
+    assert sorted(p.name for p in (out / "fluid" / "snapshots").iterdir())[:2] == ["snap_00000.h5", "snap_00001.h5"]
+    r = report(out)
+    assert (out / "report.png").stat().st_size > 10_000
+    assert r["signals"]["fluid.scour_x0_5"]["unit"] == "m"
+    assert r["signals"]["ship.thrust"]["end"][0] == pytest.approx(series["ship.thrust"][-1])
+    assert main(["report", str(out), "--json"]) == 0
+    assert '"fluid.scour_x0_5"' in capsys.readouterr().out.splitlines()[-1]
+
+
+def test_bed_level_is_the_top_soil_particle_of_the_column():
+    dx = 0.1
+    pos = np.array([[0.0, -0.05, 0], [0.02, -0.15, 0], [0.3, 0.5, 0], [0.0, 0.25, 0], [0.01, 0.05, 0]])
+    group = np.array([-1, -1, -1, -1, 0], np.int32)  # the last one is a wall particle
+    mat = np.array([1, 1, 1, 0, 1], np.int32)  # material 0 is water above the bed
+    point = np.array([0.0])
+    assert bed_level(pos, group, mat, 1, np.zeros(0), 1.0, point, dx) == pytest.approx(0.0)
+    # with concentrations, a soil particle in suspension (c < upper) is not bed
+    conc = np.array([0.5, 0.9, 1.0, 0.0, 1.0])
+    assert bed_level(pos, group, mat, 1, conc, 0.6, point, dx) == pytest.approx(-0.1)
+    assert math.isnan(bed_level(pos, group, mat, 1, np.zeros(0), 1.0, np.array([5.0]), dx))
