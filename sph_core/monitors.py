@@ -92,7 +92,7 @@ def surface_level(pos, mass, rho, group, mat, material, point, h, sigma, z_lo, z
 @njit(cache=True)
 def bed_level(pos, group, mat, material, conc, upper, point, dx):
     """Top of the bed above the horizontal `point`: the highest centre + dx/2 of the movable
-    particles of `material` within a dx-wide column around it, counting, when conc is given
+    particles of `material` closer than dx to it horizontally, counting, when conc is given
     (the suspension model), only those in the soil phase (c >= upper); nan if none."""
     up = point.size
     best = -math.inf
@@ -103,7 +103,7 @@ def bed_level(pos, group, mat, material, conc, upper, point, dx):
             continue
         inside = True
         for c in range(up):
-            if abs(pos[i, c] - point[c]) > 0.5 * dx:
+            if abs(pos[i, c] - point[c]) >= dx:
                 inside = False
         if inside and pos[i, up] > best:
             best = pos[i, up]

@@ -3,7 +3,10 @@
 Tables: [scene] (name, dim, dx, end_time), [domain] (min, max), [sound] (v_max),
 [initial] (hydrostatic_level), [boundary] (walls), [[materials]], [[blocks]],
 [[walls]], [[sources]],
-[effects.*], [output], [[monitors]]. A material with a friction_angle [deg] (and optionally
+[effects.*], [output], [[monitors]]. Blocks: box, tank, polygon (2D, vertices), annulus,
+hdf5; monitors: extent, pressure, surface, bed, scour (sph_core.monitors); effects: gravity,
+viscosity, xsph, turbulence, soil, suspension, density_diffusion, damping (a wave-absorbing
+zone). A material with a friction_angle [deg] (and optionally
 cohesion [Pa], max_viscosity [Pa s]) is a soil material: eq. 14 sets its viscosity when
 [effects.soil] is on. Loading rejects unknown keys, wrong types and impossible
 values with a one-line SceneError naming the file, the key and the value.
