@@ -69,8 +69,13 @@ def cmd_validate(args) -> int:
 
     module = args.case.replace("-", "_")
     case = importlib.import_module(f"examples.{module}")
+    extra = {}
+    if args.wave:
+        if args.case != "wave-tank":
+            raise SceneError(f"validate {args.case}: --wave = {args.wave!r}: only wave-tank has waves")
+        extra["waves"] = [args.wave]
     result = case.run(dx=args.dx, out=args.out or Path("runs") / "validate" / module,
-                      progress=not args.quiet)
+                      progress=not args.quiet, **extra)
     if args.json:
         _emit_json(result)
     else:
@@ -127,6 +132,7 @@ def parser() -> argparse.ArgumentParser:
     v.add_argument("case", choices=VALIDATION_CASES)
     v.add_argument("--dx", type=float, help="particle spacing [m] (default: the case's own)")
     v.add_argument("--out", type=Path, help="output folder (default runs/validate/<case>)")
+    v.add_argument("--wave", help="wave-tank: only this wave (long or short); the report covers every run in --out")
     v.add_argument("--json", action="store_true")
     v.add_argument("--quiet", action="store_true")
     v.set_defaults(handler=cmd_validate)

@@ -21,6 +21,7 @@ to the measured signal over the window (amplitude and period are theory's).
 """
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
@@ -28,8 +29,8 @@ import numpy as np
 
 from coupling.cosim import cosim_from_dict, run_cosim
 from examples._common import Stopwatch, pyplot, save_figure
-from sph_core.output import atomic_write_json
-from sph_core.schema import read_toml
+from sph_core.output import atomic_path_write, atomic_write_json
+from sph_core.schema import SceneError, read_toml
 from waves.dispersion import group_velocity
 from waves.paddle import half_cosine_ramp
 
@@ -132,17 +133,53 @@ def plot(runs: list[dict], out: Path) -> list[str]:
     return figures
 
 
+def save_run(r: dict, folder: Path) -> None:
+    """A finished run's figures (result.json) and gauge signals (gauge.npz) in its own folder."""
+    t, eta, theory = r["_series"]
+
+    def write(path):
+        with open(path, "wb") as f:
+            np.savez(f, t=t, eta=eta, theory=theory)
+
+    atomic_path_write(folder / "gauge.npz", write)
+    atomic_write_json(folder / "result.json", {k: v for k, v in r.items() if k != "_series"})
+
+
+def load_runs(out: Path) -> list[dict]:
+    """Every finished run under `out`, from this or an earlier invocation, coarse to fine."""
+    runs = []
+    for f in sorted(out.glob("*_dx*/result.json")):
+        r = json.loads(f.read_text())
+        with np.load(f.parent / "gauge.npz") as g:
+            r["_series"] = (g["t"], g["eta"], g["theory"])
+        runs.append(r)
+    order = list(WAVES)
+    return sorted(runs, key=lambda r: (-r["dx"], order.index(r["name"])))
+
+
 def run(dx: float | None = None, out: str | Path = "runs/validate/wave_tank", progress: bool = True,
-        end_time: float | None = None) -> dict:
-    """Both waves at `dx`, or at each of RESOLUTIONS; end_time shortens the runs (tests)."""
+        end_time: float | None = None, waves=tuple(WAVES)) -> dict:
+    """The waves at `dx`, or at each of RESOLUTIONS; end_time shortens the runs (tests). Each run
+    keeps its figures in out/<wave>_dx<dx>/; the report and plots cover every run found there, so
+    the resolutions may be run one at a time (e.g. --dx 0.05 --wave long on its own)."""
     out = Path(out)
-    runs = [run_wave(wave, d, out, progress, end_time) for d in ([dx] if dx else RESOLUTIONS) for wave in WAVES]
+    for wave in waves:
+        if wave not in WAVES:
+            raise SceneError(f"wave-tank: --wave = {wave!r}: expected one of {', '.join(WAVES)}")
+    for d in [dx] if dx else RESOLUTIONS:
+        for wave in waves:
+            r = run_wave(wave, d, out, progress, end_time)
+            r["passed"] = bool(abs(r["H_error"]) <= H_TOLERANCE and abs(r["T_error"]) <= T_TOLERANCE)
+            if end_time is None:
+                save_run(r, out / f"{wave}_dx{d:g}")
+            else:
+                last = r
+    runs = load_runs(out) if end_time is None else [last]
     figures = plot(runs, out) if end_time is None else []
-    for r in runs:
-        r["passed"] = bool(abs(r["H_error"]) <= H_TOLERANCE and abs(r["T_error"]) <= T_TOLERANCE)
     result = {"case": "wave-tank", "waves": [{k: v for k, v in r.items() if k != "_series"} for r in runs],
               "criteria": {"H_error": H_TOLERANCE, "T_error": T_TOLERANCE}, "figures": figures}
-    atomic_write_json(out / "result.json", result)
+    if end_time is None:
+        atomic_write_json(out / "result.json", result)
     return result
 
 

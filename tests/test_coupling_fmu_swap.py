@@ -57,3 +57,26 @@ coefficient = 1.0e6
     cosim = load_cosim(path)
     assert cosim.components["ship"].path == ship_fmu
     assert run_cosim(cosim)["ship.velocity->fluid.velocity"][-1] > 0.0
+
+
+def test_unberthing_scour_is_the_same_with_the_fmu_ship(ship_fmu):
+    """scenes/unberthing_2d.toml for 0.3 s: only [components.ship] changes."""
+    path = Path(__file__).resolve().parents[1] / "scenes" / "unberthing_2d.toml"
+
+    def run(ship_table):
+        from coupling.cosim import cosim_from_dict
+
+        data = tomllib.loads(path.read_text())
+        data["coupling"]["end_time"] = 0.3
+        data["components"]["ship"] = ship_table
+        cosim = cosim_from_dict(data, str(path), path.parent)
+        series = run_cosim(cosim)
+        p = cosim.components["fluid"].solver.particles
+        return series, p.pos[np.argsort(p.ids)]
+
+    native, x_native = run({"type": "ship", "power_ramp_time": 5.0})
+    fmu, x_fmu = run({"type": "fmu", "path": str(ship_fmu), "parameters": {"power_ramp_time": 5.0}})
+    assert native["ship.jet_velocity->fluid.tunnel.jet_velocity"][-1] > 3.0  # the jet is on
+    for key in ("fluid.scour_x0_5", "fluid.scour_x2", "ship.velocity->fluid.hull.speed"):
+        np.testing.assert_allclose(fmu[key], native[key], rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(x_fmu, x_native, rtol=0, atol=1e-12)

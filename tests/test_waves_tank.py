@@ -127,3 +127,14 @@ def test_record_names_an_output_port(short_run):
         parse_records(["fluid.gauge_x05", "fluid.nowhere"], cosim.components, "s.toml")
     with pytest.raises(SceneError, match="recorded twice"):
         parse_records(["paddle.angle", "paddle.angle"], cosim.components, "s.toml")
+
+
+def test_finished_runs_are_kept_and_reported_together(tmp_path):
+    from examples.wave_tank import load_runs, save_run
+
+    t = np.linspace(0, 10, 11)
+    for wave, dx in (("long", 0.05), ("short", 0.1), ("short", 0.05)):
+        save_run({"name": wave, "dx": dx, "measured_H": 0.3, "_series": (t, 0 * t, 1 + t)}, tmp_path / f"{wave}_dx{dx:g}")
+    runs = load_runs(tmp_path)
+    assert [(r["name"], r["dx"]) for r in runs] == [("short", 0.1), ("short", 0.05), ("long", 0.05)]
+    assert np.array_equal(runs[0]["_series"][2], 1 + t)
