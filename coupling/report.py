@@ -5,6 +5,7 @@ in RUN/report.png, and start, end, min and max of each in the summary."""
 from __future__ import annotations
 
 import json
+import warnings
 from pathlib import Path
 
 import h5py
@@ -30,13 +31,17 @@ def read_run(folder: Path) -> tuple[dict, dict]:
 
 
 def summary(data: dict, units: dict) -> dict:
+    """start, end, min and max (nan-aware: a dry gauge reads nan) of each signal."""
     out = {}
     for name, v in data.items():
         if name == "time" or v.size == 0:
             continue
         v2 = v.reshape(v.shape[0], -1)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # all-nan columns give nan
+            lo, hi = np.nanmin(v2, axis=0), np.nanmax(v2, axis=0)
         out[name] = {"unit": units.get(name, ""), "start": v2[0].tolist(), "end": v2[-1].tolist(),
-                     "min": np.nanmin(v2, axis=0).tolist(), "max": np.nanmax(v2, axis=0).tolist()}
+                     "min": lo.tolist(), "max": hi.tolist()}
     return out
 
 
@@ -68,7 +73,8 @@ def describe(r: dict) -> str:
     lines = [f"{r['run']}: {r['samples']} samples to t = {r['t_end']:.4g} s"]
     for name, s in r["signals"].items():
         fmt = lambda xs: ", ".join(f"{x:.4g}" for x in xs)  # noqa: E731
-        lines.append(f"  {name} [{s['unit']}]: start {fmt(s['start'])}, end {fmt(s['end'])}, "
+        unit = f" [{s['unit']}]" if s["unit"] else ""
+        lines.append(f"  {name}{unit}: start {fmt(s['start'])}, end {fmt(s['end'])}, "
                      f"min {fmt(s['min'])}, max {fmt(s['max'])}")
     lines.append(f"figure: {r['figure']}")
     return "\n".join(lines)

@@ -1,7 +1,8 @@
 """Monitors sampled during a run: kinetic energy, peak speed, time step, and the
 scene's own probes (extent of a material, SPH-interpolated pressure at a point, the
-free-surface level above a point, the bed level of a soil at a point and its scour: the
-depth of the bed below its level at the start, positive where eroded)."""
+free-surface level above a point, the bed level of a soil at a point (the same kernel-summed
+level for the soil material alone) and its scour: the depth of the bed below its level at the
+start, positive where eroded)."""
 from __future__ import annotations
 
 import math
@@ -90,27 +91,6 @@ def surface_level(pos, mass, rho, group, mat, material, point, h, sigma, z_lo, z
 
 
 @njit(cache=True)
-def bed_level(pos, group, mat, material, conc, upper, point, dx):
-    """Top of the bed above the horizontal `point`: the highest centre + dx/2 of the movable
-    particles of `material` closer than dx to it horizontally, counting, when conc is given
-    (the suspension model), only those in the soil phase (c >= upper); nan if none."""
-    up = point.size
-    best = -math.inf
-    for i in range(group.size):
-        if group[i] >= 0 or mat[i] != material:
-            continue
-        if conc.size and conc[i] < upper:
-            continue
-        inside = True
-        for c in range(up):
-            if abs(pos[i, c] - point[c]) >= dx:
-                inside = False
-        if inside and pos[i, up] > best:
-            best = pos[i, up]
-    return best + 0.5 * dx if best > -math.inf else math.nan
-
-
-@njit(cache=True)
 def fluid_energy(vel, mass, group):
     """(kinetic energy [J or J/m in 2D], max speed [m/s]) of the fluid particles."""
     ke = 0.0
@@ -147,10 +127,18 @@ class Monitors:
         self.bed0 = {spec[0]: self._bed(spec) for spec in self.specs if spec[1] == "scour"}
 
     def _bed(self, spec) -> float:
+        """The bed's top: where the kernel-summed volume fraction of the soil material reaches
+        1/2, scanning down (surface_level): a few grains thrown up into the water do not count."""
         s, (_, _, mat, point) = self.solver, spec
         p = s.particles
-        upper = s.susp.upper if s.susp is not None else 1.0
-        return bed_level(p.pos, p.group, p.mat, mat, s.conc, upper, point, s.scene.dx)
+        return surface_level(p.pos, p.mass, p.rho, p.group, p.mat, mat, point, s.h, s.sigma,
+                             self.z_range[0], self.z_range[1], 0.25 * s.scene.dx)
+
+    def units(self) -> dict:
+        """Unit of each value that values() returns, and of time."""
+        energy = "J" if self.solver.dim == 3 else "J/m"
+        return {"time": "s", "kinetic_energy": energy, "max_speed": "m/s", "dt": "s", "steps": "",
+                **{spec[0]: UNITS[spec[1]] for spec in self.specs}}
 
     def values(self, dt: float) -> dict:
         s = self.solver

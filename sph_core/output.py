@@ -40,8 +40,10 @@ def write_h5(path: Path, datasets: dict, attrs: dict) -> None:
 class RunWriter:
     """Snapshots under out/snapshots/, monitors in out/timeseries.h5."""
 
-    def __init__(self, out: Path, scene_name: str):
+    def __init__(self, out: Path, scene_name: str, units: dict | None = None):
+        """units: of the time series, by name, kept in timeseries.h5 (attribute "units", JSON)."""
         self.out = Path(out)
+        self.units = units or {}
         self.out.mkdir(parents=True, exist_ok=True)
         self.scene_name = scene_name
         self.series: dict[str, list] = {"time": []}
@@ -79,7 +81,7 @@ class RunWriter:
 
     def flush(self) -> None:
         data = {k: np.asarray(v, dtype=np.float64) for k, v in self.series.items()}
-        write_h5(self.out / "timeseries.h5", data, {"scene": self.scene_name})
+        write_h5(self.out / "timeseries.h5", data, {"scene": self.scene_name, "units": json.dumps(self.units)})
 
 
 def read_timeseries(path: Path) -> dict:

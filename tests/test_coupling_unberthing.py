@@ -1,6 +1,5 @@
 """The unberthing scene (seed sec. 4.1) end to end at its own resolution for 0.3 s: the ship's jet
 drives the thruster source, its sway the hull; scour monitors, snapshots and the report."""
-import math
 from pathlib import Path
 
 import numpy as np
@@ -9,7 +8,7 @@ import pytest
 from coupling.cli import main
 from coupling.cosim import cosim_from_dict, run_cosim
 from coupling.report import report
-from sph_core.monitors import bed_level
+from sph_core.monitors import Monitors
 from sph_core.schema import read_toml
 
 SCENES = Path(__file__).resolve().parents[1] / "scenes"
@@ -69,14 +68,22 @@ def test_scour_snapshots_and_report(unberthing, capsys):
     assert '"fluid.scour_x0_5"' in capsys.readouterr().out.splitlines()[-1]
 
 
-def test_bed_level_is_the_top_soil_particle_of_the_column():
-    dx = 0.1
-    pos = np.array([[0.0, -0.05, 0], [0.02, -0.15, 0], [0.3, 0.5, 0], [0.0, 0.25, 0], [0.01, 0.05, 0]])
-    group = np.array([-1, -1, -1, -1, 0], np.int32)  # the last one is a wall particle
-    mat = np.array([1, 1, 1, 0, 1], np.int32)  # material 0 is water above the bed
-    point = np.array([0.0])
-    assert bed_level(pos, group, mat, 1, np.zeros(0), 1.0, point, dx) == pytest.approx(0.0)
-    # with concentrations, a soil particle in suspension (c < upper) is not bed
-    conc = np.array([0.5, 0.9, 1.0, 0.0, 1.0])
-    assert bed_level(pos, group, mat, 1, conc, 0.6, point, dx) == pytest.approx(-0.1)
-    assert math.isnan(bed_level(pos, group, mat, 1, np.zeros(0), 1.0, np.array([5.0]), dx))
+def test_bed_level_ignores_grains_thrown_up(unberthing):
+    cosim, _, _ = unberthing
+    solver = cosim.components["fluid"].solver
+    monitors = Monitors(solver)
+    spec = next(m for m in monitors.specs if m[0] == "scour_x2")
+    level = monitors._bed(spec)
+    assert level == pytest.approx(0.0, abs=0.15)  # the bed top, z = 0
+    p = solver.particles
+    saved = p.pos.copy()
+    sand = (p.group < 0) & (p.mat == solver.scene.material_index("sand"))
+    try:
+        grain = np.flatnonzero(sand & (np.abs(p.pos[:, 0] - 2.0) < 0.15))[0]
+        p.pos[grain, 1] = 8.0  # one grain high up in the water above the point
+        assert monitors._bed(spec) == pytest.approx(level, abs=0.05)
+        top = sand & (np.abs(p.pos[:, 0] - 2.0) < 1.0) & (p.pos[:, 1] > -0.6)
+        p.pos[top, 0] += 20.0  # the top 0.6 m of the bed around the point carried away
+        assert monitors.scene_values()["scour_x2"] == pytest.approx(0.6, abs=0.1)
+    finally:
+        p.pos[:] = saved
