@@ -50,3 +50,19 @@ def test_couette_sheared_case_transmits_the_outer_wall_speed(tmp_path):
     assert np.all(np.diff(vn) > -0.02)
     assert vn[-1] > 0.9 and vn[0] < 0.4
     assert math.isfinite(res["max_profile_error"])
+
+
+def test_louvain_surges_below_ritter_and_erodes_the_bed(tmp_path):
+    from examples import louvain
+
+    r = louvain.run(dx=0.02, out=tmp_path, progress=False, end_time=0.25)
+    for name in ("with_suspension", "without_suspension"):
+        x = r[name]
+        assert x["stable"] and x["times"] == [0.25]
+        # the surge has left the dam (x = 1.0 m) but stays behind the dry-bed Ritter front
+        assert 1.08 < x["front_m"][0] < r["ritter_front_m"][0]
+        assert 0.0 < x["eroded_area_m2"][0] < 0.05 * 2.0 * 0.06
+        assert x["density_deviation_max"] < 0.03 and x["min_z_m"] > 0.0
+    assert sorted(p.name for p in tmp_path.glob("*.png")) == ["louvain_front.png", "louvain_interfaces.png",
+                                                            "louvain_phases.png"]
+    assert (tmp_path / "with_suspension" / "snapshots" / "snap_00000.h5").is_file()
