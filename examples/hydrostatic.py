@@ -63,7 +63,7 @@ def run(dx: float | None = None, out: str | Path = "runs/validate/hydrostatic",
     p = solver.particles
     fluid = p.group < 0
     x, y = p.pos[fluid, 0], p.pos[fluid, 1]
-    escaped = int(np.sum((x < 0) | (x > WIDTH) | (y < 0)))
+    escaped = int(np.sum((x < 0) | (x > WIDTH) | (y < 0))) + solver.removed  # removed: left the domain
     result = {
         "case": "hydrostatic", "dx": dx, "particles": p.n, "steps": summary["steps"],
         "wall_s": sw.seconds, "bottom_pressure": p_bottom, "bottom_pressure_ref": p_ref,

@@ -18,7 +18,7 @@ Read-outs at t = 0.25, 0.5, 0.75 and 1.0 s, the same for both runs:
   0.01 s, against Ritter's dry-bed front x = L_w + 2 sqrt(g h0) t (h0 = 0.1 m), an upper bound.
   The tank ends at x = 2.0 m, so the front stops there.
 Stability: finite state, density within +-3 % of each material's rho0, no particle below the
-floor (z < 0).
+floor (z < 0) and none lost out of the domain.
 """
 from __future__ import annotations
 
@@ -115,11 +115,11 @@ def run_case(suspension: bool, dx: float, out: Path, progress: bool, end_time: f
                               "front_m": front_x[-1]})
     if progress:
         print()
-    stable = stable and rho_dev <= DENSITY_TOLERANCE and min_z >= 0.0
+    stable = stable and rho_dev <= DENSITY_TOLERANCE and min_z >= 0.0 and solver.removed == 0
     return {"name": name, "stable": bool(stable), "times": [s["t"] for s in snaps],
             "front_m": [s["front_m"] for s in snaps], "eroded_area_m2": [s["eroded_area_m2"] for s in snaps],
             "steps": int(solver.steps), "wall_s": clock.seconds, "particles": int(p.n),
-            "density_deviation_max": rho_dev, "min_z_m": min_z,
+            "density_deviation_max": rho_dev, "min_z_m": min_z, "particles_removed": solver.removed,
             "_front": (np.array(front_t), np.array(front_x)), "_snaps": snaps}
 
 

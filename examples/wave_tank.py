@@ -100,7 +100,7 @@ def run_wave(wave: str, dx: float, out: Path, progress: bool = True, end_time: f
             "H_error": h_meas / height - 1.0, "target_T": period, "measured_T": t_meas,
             "T_error": t_meas / period - 1.0, "gauge_x": x_g, "window_s": [start, float(t[-1])],
             "waves_counted": n_waves, "max_density_deviation": rho_dev,
-            "finite": bool(np.all(np.isfinite(p.vel))),
+            "finite": bool(np.all(np.isfinite(p.vel))), "particles_removed": solver.removed,
             "_series": (t, eta, theory)}
 
 

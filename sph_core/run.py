@@ -85,7 +85,7 @@ def run_scene(scene: Scene, out: str | Path, *, max_steps: int | None = None,
         writer.flush()
         if writer.last_time != solver.t:
             writer.snapshot(solver)
-        summary.update(steps=steps, sim_time=solver.t, wall_s=wall,
+        summary.update(steps=steps, sim_time=solver.t, wall_s=wall, particles_removed=solver.removed,
                        particle_steps_per_s=n * steps / wall if wall > 0 else 0.0,
                        peak_rss_bytes=peak_rss_bytes(), snapshots=writer.n_snapshots)
         atomic_write_json(out / "run.json", summary)

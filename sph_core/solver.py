@@ -27,6 +27,10 @@ from sph_core.walls import place_walls, rotation_increment
 
 EMPTY2 = np.zeros((0, 3))
 # solver arrays that save_state keeps besides the particles'
+# per-particle arrays of SOLVER_STATE (the others are per wall group or per cell)
+PARTICLE_STATE = ("keys", "acc", "drho", "strain", "conc", "mu_eff")
+# per-particle work arrays recomputed before each use (not state; resized with the particle set)
+WORK = ("order", "p", "p_rho2", "xsph_dv", "tau_rho2", "vel_visc")
 SOLVER_STATE = ("keys", "cell_start", "acc", "drho", "strain", "conc", "mu_eff", "disp", "rot",
                 "group_velocity", "group_omega", "moving", "source_speed")
 
@@ -139,6 +143,8 @@ class Solver:
                             if self.generalised_walls and (several_rho0 or variable_mu) else None)
         self.vel_visc = np.zeros((n, 3)) if self.no_slip else EMPTY2
         self._scratch = {}
+        self.removed = 0  # fluid particles taken out after leaving the domain
+        self._domain = (np.asarray(lo, float), np.asarray(hi, float))
         self._init_groups()
         self._init_sources()
         self.t = 0.0
@@ -192,7 +198,7 @@ class Solver:
         state = {name: getattr(p, name).copy() for name in STATE}
         for name in SOLVER_STATE:
             state[name] = getattr(self, name).copy()
-        state["t"], state["steps"] = self.t, self.steps
+        state["t"], state["steps"], state["removed"] = self.t, self.steps, self.removed
         return state
 
     def restore_state(self, state: dict) -> None:
@@ -201,7 +207,8 @@ class Solver:
             setattr(p, name, state[name].copy())
         for name in SOLVER_STATE:
             setattr(self, name, state[name].copy())
-        self.t, self.steps = state["t"], state["steps"]
+        self.t, self.steps, self.removed = state["t"], state["steps"], state["removed"]
+        self._resize_work(p.n)
 
     def group_index(self, name: str) -> int:
         if name not in self.groups:
@@ -245,6 +252,32 @@ class Solver:
         for k in np.flatnonzero(self.moving):
             self.disp[k] += self.group_velocity[k] * dt
             rotation_increment(np.ascontiguousarray(self.group_omega[k]), dt, self.rot[k])
+
+    def _remove_escaped(self) -> None:
+        """Fluid particles outside the domain leave the particle set (as DualSPHysics excludes
+        them): a particle thrown over or through a wall would otherwise fall for ever and
+        crowd the edge cells of the grid. Counted in `removed`."""
+        p, (lo, hi) = self.particles, self._domain
+        x = p.pos[:, : self.dim]
+        out = p.movable & np.any((x < lo) | (x > hi), axis=1)
+        if not out.any():
+            return
+        keep = ~out
+        self.removed += int(out.sum())
+        for name in STATE:
+            setattr(p, name, getattr(p, name)[keep])
+        for name in PARTICLE_STATE:
+            a = getattr(self, name)
+            if a.shape[0] == keep.size:  # empty when its effect is off
+                setattr(self, name, a[keep])
+        self._resize_work(p.n)
+        self._scratch.clear()
+
+    def _resize_work(self, n: int) -> None:
+        for name in WORK:
+            a = getattr(self, name)
+            if a.shape[0] not in (0, n):
+                setattr(self, name, np.zeros((n,) + a.shape[1:], a.dtype))
 
     # --- the step ----------------------------------------------------------
     def _sort(self) -> None:
@@ -317,6 +350,7 @@ class Solver:
         if self.moving.any():
             self._move_groups(dt)
             self._place_walls()
+        self._remove_escaped()
         self._sort()
         self._acceleration()
         kick(p.vel, self.acc, p.movable, dt)

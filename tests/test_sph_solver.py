@@ -105,3 +105,25 @@ def test_surface_monitor_finds_the_still_water_level():
     values = Monitors(s).values(0.0)
     assert values["eta"] == pytest.approx(0.4, abs=0.25 * 0.02)
     assert math.isnan(values["dry"])  # no water above a point beside the tank
+
+
+def test_particles_leaving_the_domain_are_taken_out():
+    d = tank()
+    d["domain"] = {"min": [-0.1, -0.1], "max": [1.1, 0.62]}
+    s = Solver(scene_from_dict(d, "t"))
+    p = s.particles
+    n = p.n
+    top = np.flatnonzero(p.group < 0)[np.argmax(p.pos[p.group < 0, 1])]
+    flung = p.ids[top]
+    p.vel[top] = (0.0, 30.0, 0.0)  # thrown up out of the open tank
+    saved = s.save_state()
+    s.advance_to(0.02)
+    assert s.removed == 1 and s.particles.n == n - 1
+    assert flung not in s.particles.ids
+    assert s.acc.shape[0] == s.p.shape[0] == s.keys.shape[0] == n - 1
+    assert np.all(np.isfinite(s.particles.vel))
+    # a retried step starts from the full set again and takes the same one out
+    s.restore_state(saved)
+    assert s.particles.n == n and s.removed == 0
+    s.advance_to(0.02)
+    assert s.removed == 1 and s.particles.n == n - 1
