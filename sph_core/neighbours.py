@@ -46,6 +46,17 @@ def cell_keys(pos, origin, cell, nx, ny, nz, keys):
 
 
 @njit(cache=True)
+def any_outside(pos, movable, lo, hi):
+    """Whether a movable particle lies outside the box [lo, hi] (lo, hi: dim coordinates)."""
+    for i in range(movable.size):
+        if movable[i]:
+            for c in range(lo.size):
+                if pos[i, c] < lo[c] or pos[i, c] > hi[c]:
+                    return True
+    return False
+
+
+@njit(cache=True)
 def counting_sort(keys, n_cells, order, cell_start):
     """Stable counting sort: order[k] is the old index of the k-th particle by key;
     particles of cell c occupy [cell_start[c], cell_start[c + 1]) after reordering."""

@@ -9,7 +9,7 @@ from sph_core.integrator import drift, kick, stable_dt
 from sph_core.interactions import (FluidWalls, momentum_pass, no_slip_pass, rates_pass,
                                    stress_pass, wall_pressure_pass, wall_strain_pass)
 from sph_core.kernel import SUPPORT_PER_DX, normalisation
-from sph_core.neighbours import cell_keys, counting_sort, gather_rows, make_grid
+from sph_core.neighbours import any_outside, cell_keys, counting_sort, gather_rows, make_grid
 from sph_core.particles import STATE, build_particles, init_hydrostatic
 from sph_core.physics.body_force.gravity import Gravity
 from sph_core.physics.damping.zone import damp_velocities, damping_zone_for
@@ -258,12 +258,11 @@ class Solver:
         them): a particle thrown over or through a wall would otherwise fall for ever and
         crowd the edge cells of the grid. Counted in `removed`."""
         p, (lo, hi) = self.particles, self._domain
-        x = p.pos[:, : self.dim]
-        out = p.movable & np.any((x < lo) | (x > hi), axis=1)
-        if not out.any():
+        if not any_outside(p.pos, p.movable, lo, hi):
             return
-        keep = ~out
-        self.removed += int(out.sum())
+        x = p.pos[:, : self.dim]
+        keep = ~(p.movable & np.any((x < lo) | (x > hi), axis=1))
+        self.removed += int(keep.size - keep.sum())
         for name in STATE:
             setattr(p, name, getattr(p, name)[keep])
         for name in PARTICLE_STATE:
