@@ -20,11 +20,13 @@ run_cosim writes every connection's signal, and every recorded output, to <out>/
 from __future__ import annotations
 
 import json
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Mapping
 
 import numpy as np
+from tqdm import tqdm
 
 from coupling.component import Component
 from coupling.components import build_component
@@ -119,10 +121,6 @@ def run_cosim(cosim: CoSim, out: str | Path | None = None, progress: bool = Fals
     also when the run fails part way (what was exchanged until then), and give every component
     with a set_output(folder) method the folder <out>/<name> for its own files (SPH snapshots).
     progress: a bar on stderr."""
-    import sys
-
-    from tqdm import tqdm
-
     record = SignalRecord([*cosim.connections, *cosim.records])
     s = cosim.settings
     if out is not None:

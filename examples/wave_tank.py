@@ -166,15 +166,15 @@ def run(dx: float | None = None, out: str | Path = "runs/validate/wave_tank", pr
     for wave in waves:
         if wave not in WAVES:
             raise SceneError(f"wave-tank: --wave = {wave!r}: expected one of {', '.join(WAVES)}")
+    fresh = []
     for d in [dx] if dx else RESOLUTIONS:
         for wave in waves:
             r = run_wave(wave, d, out, progress, end_time)
             r["passed"] = bool(abs(r["H_error"]) <= H_TOLERANCE and abs(r["T_error"]) <= T_TOLERANCE)
             if end_time is None:
                 save_run(r, out / f"{wave}_dx{d:g}")
-            else:
-                last = r
-    runs = load_runs(out) if end_time is None else [last]
+            fresh.append(r)
+    runs = load_runs(out) if end_time is None else fresh  # shortened runs are not kept
     figures = plot(runs, out) if end_time is None else []
     result = {"case": "wave-tank", "waves": [{k: v for k, v in r.items() if k != "_series"} for r in runs],
               "criteria": {"H_error": H_TOLERANCE, "T_error": T_TOLERANCE}, "figures": figures}
