@@ -15,6 +15,13 @@ def _emit_json(obj) -> None:
     print(json.dumps(obj, default=float))
 
 
+def _times(text: str) -> list[float]:
+    try:
+        return [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--times = {text!r}: expected numbers separated by commas") from None
+
+
 def _is_coupled(path: Path) -> bool:
     import tomllib
 
@@ -50,7 +57,7 @@ def cmd_run(args) -> int:
 
     if _is_coupled(args.scene):
         return cmd_run_coupled(args)
-    scene = load_scene(args.scene).with_overrides(dx=args.dx, end_time=args.until)
+    scene = load_scene(args.scene).with_overrides(dx=args.dx, end_time=args.until, vtk=args.vtk or None)
     if args.steps is not None and args.steps < 1:
         raise SceneError(f"{args.scene}: --steps = {args.steps}: must be >= 1")
     out = args.out or Path("runs") / scene.name
@@ -106,7 +113,7 @@ def cmd_bench(args) -> int:
 def cmd_report(args) -> int:
     from coupling.report import describe, report
 
-    result = report(args.run)
+    result = report(args.run, times=args.times, vtk=args.vtk)
     if args.json:
         _emit_json(result)
     else:
@@ -126,6 +133,7 @@ def parser() -> argparse.ArgumentParser:
     r.add_argument("--out", type=Path, help="output folder (default runs/<scene name>)")
     r.add_argument("--json", action="store_true", help="print the summary as JSON on the last line")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
+    r.add_argument("--vtk", action="store_true", help="also write snapshots as ParaView files (a plain scene)")
     r.set_defaults(handler=cmd_run)
 
     v = sub.add_parser("validate", help="run a validation case against its reference")
@@ -152,8 +160,12 @@ def parser() -> argparse.ArgumentParser:
     b.add_argument("--json", action="store_true")
     b.set_defaults(handler=cmd_bench)
 
-    rp = sub.add_parser("report", help="plot and sum up the time series of a run's output folder")
+    rp = sub.add_parser("report", help="plots, bed profiles and maps, renders and a markdown summary of a run")
     rp.add_argument("run", type=Path, help="output folder of `kolk run` (holds timeseries.h5)")
+    rp.add_argument("--times", type=_times, help="bed profiles at the snapshots nearest these times [s], "
+                    "comma-separated (default: every snapshot)")
+    rp.add_argument("--vtk", action="store_true", help="also write the snapshots as ParaView files "
+                    "(vtk/*.vtp and particles.pvd)")
     rp.add_argument("--json", action="store_true")
     rp.set_defaults(handler=cmd_report)
 

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import json
 import sys
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Mapping
@@ -32,13 +33,15 @@ from coupling.component import Component
 from coupling.components import build_component
 from coupling.connections import Connection, Probe, parse_connections, parse_records
 from coupling.master import INPUT_MODES, ORDERS, Master, MasterSettings, SignalRecord
-from sph_core.output import write_h5
+from sph_core.output import atomic_write_json, write_h5
+from sph_core.runlog import RunLog, peak_rss_bytes
 from sph_core.schema import SceneError, Table, read_toml
 
 DEFAULT_ORDER = "gauss-seidel"  # coupling order when [coupling] names none
 DEFAULT_INPUTS = "hold"  # input treatment inside a macro step when [coupling] names none
 DEFAULT_START_TIME = 0.0  # start of the coupled run [s]
 SIGNALS_FILE = "timeseries.h5"  # the run's time series of exchanged signals, in the output folder
+LOG_LINES = 20  # progress lines in run.log over a run
 _WHOLE_STEPS = 1e-9  # relative slack for end_time - start_time being a whole number of macro steps [-]
 
 
@@ -118,22 +121,50 @@ def write_signals(path: Path, cosim: CoSim, record: SignalRecord) -> None:
 
 def run_cosim(cosim: CoSim, out: str | Path | None = None, progress: bool = False) -> dict[str, np.ndarray]:
     """Run the coupled scene; return {"time": ..., label: ...}. With `out`, write <out>/timeseries.h5,
-    also when the run fails part way (what was exchanged until then), and give every component
-    with a set_output(folder) method the folder <out>/<name> for its own files (SPH snapshots).
-    progress: a bar on stderr."""
+    <out>/run.log and <out>/run.json, also when the run fails part way (what was exchanged until
+    then), and give every component with a set_output(folder) method the folder <out>/<name> for
+    its own files (SPH snapshots). progress: a bar on stderr."""
     record = SignalRecord([*cosim.connections, *cosim.records])
     s = cosim.settings
+    log = None
     if out is not None:
+        log = RunLog(out, cosim.source)
         for name, component in cosim.components.items():
             if callable(getattr(component, "set_output", None)):
                 component.set_output(Path(out) / name)
     bar = tqdm(total=cosim.end_time - s.start_time, unit="s", disable=not progress, file=sys.stderr,
                mininterval=0.5, bar_format="{l_bar}{bar}| {n:.4g}/{total:.4g} s [{elapsed}<{remaining}]")
+    t0 = time.perf_counter()
+    summary = {"scene": cosim.name, "source": cosim.source, "components": sorted(cosim.components),
+               "macro_step": s.macro_step, "status": "running"}
+    every = max(1, s.steps // LOG_LINES)
+
+    def on_step(t: float) -> None:
+        bar.update(t - s.start_time - bar.n)
+        k = round((t - s.start_time) / s.macro_step)
+        if log is not None and k % every == 0:
+            log.info("t = %.6g s, macro step %d of %d, wall %.1f s", t, k, s.steps, time.perf_counter() - t0)
+
     try:
-        Master(cosim.components, cosim.connections, s, cosim.records).run(
-            record, on_step=lambda t: bar.update(t - s.start_time - bar.n))
+        Master(cosim.components, cosim.connections, s, cosim.records).run(record, on_step=on_step)
+        summary["status"] = "finished"
+    except BaseException as e:
+        summary["status"] = f"failed: {type(e).__name__}: {e}"
+        raise
     finally:
         bar.close()
         if out is not None:
             write_signals(Path(out) / SIGNALS_FILE, cosim, record)
+            times = record.arrays()["time"]
+            summary.update(macro_steps=int(times.size - 1), sim_time=float(times[-1]) if times.size else s.start_time,
+                           wall_s=time.perf_counter() - t0, peak_rss_bytes=peak_rss_bytes(), out=str(out))
+            solvers = [c.solver for c in cosim.components.values() if hasattr(c, "solver")]
+            if solvers:  # the particle components' size and steps
+                n, steps = sum(x.particles.n for x in solvers), sum(x.steps for x in solvers)
+                summary.update(particles=n, steps=steps, particle_steps_per_s=n * steps / max(summary["wall_s"], 1e-9),
+                               particles_removed=sum(x.removed for x in solvers))
+            atomic_write_json(Path(out) / "run.json", summary)
+            log.info("%s: %d macro steps to t = %.6g s in %.2f s, peak memory %.0f MB", summary["status"],
+                     summary["macro_steps"], summary["sim_time"], summary["wall_s"], summary["peak_rss_bytes"] / 1e6)
+            log.close()
     return record.arrays()

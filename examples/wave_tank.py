@@ -6,8 +6,8 @@ ramp over 2 periods for the short wave, 1 for the long one, so that two long wav
 before the run ends at 37.5 s) drives the flap wall particles of the SPH tank (scenes/wave_tank/tank.toml:
 3.0 m of water, 40 m of flat bed to a 1:5 beach under a damping zone) through the coupling.
 
-Gauge: the kernel-summed free-surface level above the gauge's x (sph_core.monitors.
-surface_level: the height where sum_j V_j W reaches 1/2), recorded every macro step (T/100);
+Gauge: the kernel-summed free-surface level above the gauge's x (sph_core.monitors,
+sph_core.levels: the height where sum_j V_j W reaches 1/2), recorded every macro step (T/100);
 eta is its rise over the level at t = 0. The long wave's gauge is at x = 39.5 m (1.01
 wavelengths, the only place one to two wavelengths from the paddle in a 40 m tank), the short
 wave's at x = 14 m (1.49 wavelengths).

@@ -9,7 +9,7 @@ import time
 import numba
 
 from sph_core.cases import A, LOUVAIN_BED, LOUVAIN_EFFECTS, LOUVAIN_WATER, dambreak_dict, louvain_dict
-from sph_core.run import peak_rss_bytes
+from sph_core.runlog import peak_rss_bytes
 from sph_core.scene import NEEDS, scene_from_dict
 from sph_core.solver import Solver
 

@@ -1,8 +1,8 @@
 """Monitors sampled during a run: kinetic energy, peak speed, time step, and the
 scene's own probes (extent of a material, SPH-interpolated pressure at a point, the
-free-surface level above a point, the bed level of a soil at a point (the same kernel-summed
-level for the soil material alone) and its scour: the depth of the bed below its level at the
-start, positive where eroded)."""
+free-surface level above a point, the bed level of a soil at a point (sph_core.levels, for the
+soil material alone) and its scour: the depth of the bed below its level at the start, positive
+where eroded)."""
 from __future__ import annotations
 
 import math
@@ -11,6 +11,7 @@ import numpy as np
 from numba import njit
 
 from sph_core.kernel import w
+from sph_core.levels import level_points
 
 
 @njit(cache=True)
@@ -51,46 +52,6 @@ def shepard_value(pos, value, mass, rho, group, mat, material, point, h, sigma):
 
 
 @njit(cache=True)
-def surface_level(pos, mass, rho, group, mat, material, point, h, sigma, z_lo, z_hi, dz):
-    """Free-surface level above the horizontal `point`: scanning down from z_hi, the
-    first height where the kernel-summed volume fraction sum_j V_j W of the fluid
-    reaches 1/2 (linearly interpolated between scan levels dz apart); nan if it never
-    does. Resolution about dz; the level is blurred over the kernel support h."""
-    up = point.size  # the vertical axis follows the horizontal ones
-    n = group.size
-    cand = np.empty(n, np.int64)
-    m = 0
-    for i in range(n):
-        if group[i] >= 0 or (material >= 0 and mat[i] != material):
-            continue
-        d2 = 0.0
-        for c in range(up):
-            d2 += (pos[i, c] - point[c]) ** 2
-        if d2 < h * h:
-            cand[m] = i
-            m += 1
-    prev_z = z_hi
-    prev_s = 0.0
-    z = z_hi
-    while z >= z_lo:
-        s = 0.0
-        for k in range(m):
-            i = cand[k]
-            d2 = (pos[i, up] - z) ** 2
-            for c in range(up):
-                d2 += (pos[i, c] - point[c]) ** 2
-            if d2 < h * h:
-                s += w(math.sqrt(d2), h, sigma) * mass[i] / rho[i]
-        if s >= 0.5:
-            if z == z_hi:
-                return z
-            return z + (prev_z - z) * (s - 0.5) / (s - prev_s)
-        prev_z, prev_s = z, s
-        z -= dz
-    return math.nan
-
-
-@njit(cache=True)
 def fluid_energy(vel, mass, group):
     """(kinetic energy [J or J/m in 2D], max speed [m/s]) of the fluid particles."""
     ke = 0.0
@@ -104,6 +65,7 @@ def fluid_energy(vel, mass, group):
     return ke, math.sqrt(vmax)
 
 
+LEVEL_STEP = 0.25  # scan step of the surface and bed levels, in particle spacings
 UNITS = {"extent": "m", "surface": "m", "bed": "m", "scour": "m", "pressure": "Pa"}  # of each monitor kind's value
 
 
@@ -121,18 +83,19 @@ class Monitors:
                 self.specs.append((m.name, m.kind, mat, m.axis, np.array(lo), np.array(hi)))
             else:
                 self.specs.append((m.name, m.kind, mat, np.array(m.point)))
-        lo, hi = s.domain
-        self.z_range = (lo[-1], hi[-1])
         # scour monitor -> bed level when the monitors are made (the run's start)
-        self.bed0 = {spec[0]: self._bed(spec) for spec in self.specs if spec[1] == "scour"}
+        self.bed0 = {spec[0]: self._level(spec) for spec in self.specs if spec[1] == "scour"}
 
-    def _bed(self, spec) -> float:
-        """The bed's top: where the kernel-summed volume fraction of the soil material reaches
-        1/2, scanning down (surface_level): a few grains thrown up into the water do not count."""
+    def _level(self, spec) -> float:
+        """Top of the spec's material (any fluid when none) above its point (sph_core.levels):
+        for a soil its bed, where a few grains thrown up into the water do not count."""
         s, (_, _, mat, point) = self.solver, spec
         p = s.particles
-        return surface_level(p.pos, p.mass, p.rho, p.group, p.mat, mat, point, s.h, s.sigma,
-                             self.z_range[0], self.z_range[1], 0.25 * s.scene.dx)
+        select = p.group < 0
+        if mat >= 0:
+            select &= p.mat == mat
+        return float(level_points(p.pos, p.mass / p.rho, select, point, s.dim, s.h, s.sigma,
+                                  LEVEL_STEP * s.scene.dx)[0])
 
     def units(self) -> dict:
         """Unit of each value that values() returns, and of time."""
@@ -158,14 +121,10 @@ class Monitors:
             if spec[1] == "extent":
                 _, _, mat, axis, lo, hi = spec
                 out[spec[0]] = extent_max(p.pos, p.mat, p.group, axis, mat, lo, hi)
-            elif spec[1] == "surface":
-                _, _, mat, point = spec
-                out[spec[0]] = surface_level(p.pos, p.mass, p.rho, p.group, p.mat, mat, point, s.h,
-                                             s.sigma, self.z_range[0], self.z_range[1], 0.25 * s.scene.dx)
-            elif spec[1] == "bed":
-                out[spec[0]] = self._bed(spec)
+            elif spec[1] in ("surface", "bed"):
+                out[spec[0]] = self._level(spec)
             elif spec[1] == "scour":
-                out[spec[0]] = self.bed0[spec[0]] - self._bed(spec)
+                out[spec[0]] = self.bed0[spec[0]] - self._level(spec)
             else:
                 if pressure is None:
                     pressure = s.pressure()

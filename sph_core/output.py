@@ -14,7 +14,7 @@ import numpy as np
 def atomic_path_write(path: Path, write) -> None:
     """Call write(tmp_path), then rename tmp_path onto path."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
+    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")  # the suffix kept for writers that read it
     write(tmp)
     os.replace(tmp, path)
 
@@ -37,8 +37,15 @@ def write_h5(path: Path, datasets: dict, attrs: dict) -> None:
     atomic_path_write(path, write)
 
 
+def level_probes(scene) -> dict:
+    """{name: {kind, material, point}} of the scene's bed, scour and surface monitors."""
+    return {m.name: {"kind": m.kind, "material": m.material, "point": list(m.point)}
+            for m in scene.monitors if m.kind in ("bed", "scour", "surface")}
+
+
 class RunWriter:
-    """Snapshots under out/snapshots/, monitors in out/timeseries.h5."""
+    """Snapshots under out/snapshots/ (and, with the scene's [output] vtk, as ParaView files
+    out/vtk/*.vtp listed in out/particles.pvd), monitors in out/timeseries.h5."""
 
     def __init__(self, out: Path, scene_name: str, units: dict | None = None):
         """units: of the time series, by name, kept in timeseries.h5 (attribute "units", JSON)."""
@@ -49,16 +56,19 @@ class RunWriter:
         self.series: dict[str, list] = {"time": []}
         self.n_snapshots = 0
         self.last_time = None  # time of the latest snapshot
+        self.vtk_entries: list[tuple[float, str]] = []  # (time, file) of the .vtp files written
 
     def snapshot(self, solver) -> Path:
         """Particle state ordered by original particle index, at the solver's time; phase
         is 0 water, 1 suspension, 2 soil (Solver.phase), and with the suspension model the
-        soil concentration of eq. 16 is written too."""
+        soil concentration of eq. 16 is written too. Attributes name the soil materials and the
+        scene's level probes (bed, scour, surface monitors: kind, material, point), for reports."""
         p, d = solver.particles, solver.dim
         order = np.argsort(p.ids)
         mu = solver.mu_eff[order] if solver.mu_eff.size else np.zeros(p.n)
         data = {
             "position": p.pos[order, :d], "velocity": p.vel[order, :d], "density": p.rho[order],
+            "mass": p.mass[order],
             "pressure": solver.pressure()[order], "material": p.mat[order],
             "wall_group": p.group[order], "viscosity": mu, "phase": solver.phase()[order],
         }
@@ -67,9 +77,17 @@ class RunWriter:
         attrs = {"time": solver.t, "step": solver.steps, "dx": solver.scene.dx, "dim": d,
                  "scene": self.scene_name,
                  "materials": json.dumps([m.name for m in solver.scene.materials]),
+                 "soil_materials": json.dumps([m.name for m in solver.scene.materials if m.is_soil]),
+                 "probes": json.dumps(level_probes(solver.scene)), "support": solver.h,
                  "wall_groups": json.dumps(solver.groups)}
         path = self.out / "snapshots" / f"snap_{self.n_snapshots:05d}.h5"
         write_h5(path, data, attrs)
+        if solver.scene.vtk:
+            from sph_core.vtk import PVD_NAME, write_pvd, write_vtp
+
+            vtp = write_vtp(self.out / "vtk" / f"{path.stem}.vtp", data, d)
+            self.vtk_entries.append((solver.t, f"vtk/{vtp.name}"))
+            write_pvd(self.out / PVD_NAME, self.vtk_entries)
         self.n_snapshots += 1
         self.last_time = solver.t
         return path

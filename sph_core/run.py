@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import math
-import resource
 import sys
 import time
 from pathlib import Path
@@ -11,19 +10,17 @@ from tqdm import tqdm
 
 from sph_core.monitors import Monitors
 from sph_core.output import RunWriter, atomic_write_json
+from sph_core.runlog import RunLog, peak_rss_bytes
 from sph_core.scene import Scene
 from sph_core.solver import Solver
 
 SNAPSHOTS_PER_RUN = 10  # default snapshot count when a scene gives no interval
 SAMPLES_PER_RUN = 400  # default monitor sample count
+SAME_TIME = 1e-9  # times closer than this fraction of end_time are one output time
 
 
 class SimulationError(RuntimeError):
     """The state became non-finite; outputs written so far are kept."""
-
-
-def peak_rss_bytes() -> int:
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
 
 
 def run_scene(scene: Scene, out: str | Path, *, max_steps: int | None = None,
@@ -34,6 +31,9 @@ def run_scene(scene: Scene, out: str | Path, *, max_steps: int | None = None,
     solver = solver or Solver(scene)
     t_built = time.perf_counter()
     out = Path(out)
+    log = RunLog(out, scene.source)
+    log.info("built %d particles in %.2f s; effects: %s", solver.particles.n, t_built - t_start,
+             ", ".join(scene.effects) or "none")
     monitors = Monitors(solver)
     writer = RunWriter(out, scene.name, monitors.units())
     t_end = scene.end_time
@@ -49,12 +49,15 @@ def run_scene(scene: Scene, out: str | Path, *, max_steps: int | None = None,
     last_dt = solver.stable_dt()
     writer.sample(solver.t, monitors.values(last_dt))
     writer.snapshot(solver)
-    next_snap, next_mon = snap_dt, mon_dt
+    k_snap = k_mon = 1  # output times are k * interval, not sums of intervals (no drift)
     t_loop = time.perf_counter()
     steps0 = solver.steps
     try:
         while solver.t < t_end and (max_steps is None or solver.steps - steps0 < max_steps):
+            next_snap, next_mon = k_snap * snap_dt, k_mon * mon_dt
             target = min(next_snap, next_mon, t_end)
+            if t_end - target <= SAME_TIME * t_end:
+                target = t_end  # an output time that is the end up to round-off
             left = None if max_steps is None else max_steps - (solver.steps - steps0)
             solver.advance_to(target, max_steps=left)
             last_dt = solver.stable_dt()
@@ -63,12 +66,15 @@ def run_scene(scene: Scene, out: str | Path, *, max_steps: int | None = None,
             if not math.isfinite(values["kinetic_energy"]):
                 raise SimulationError(f"{scene.source}: non-finite state at t = {solver.t:.6g} s, "
                                       f"step {solver.steps}")
-            if solver.t >= next_mon - 1e-12:
-                next_mon += mon_dt
-            if solver.t >= next_snap - 1e-12 or solver.t >= t_end:
+            while solver.t >= k_mon * mon_dt - SAME_TIME * t_end:
+                k_mon += 1
+            if solver.t >= next_snap - SAME_TIME * t_end or solver.t >= t_end:
                 writer.snapshot(solver)
                 writer.flush()
-                next_snap += snap_dt
+                while solver.t >= k_snap * snap_dt - SAME_TIME * t_end:
+                    k_snap += 1
+                log.info("t = %.6g s, %d steps, dt = %.3g s, wall %.1f s", solver.t, solver.steps - steps0,
+                         last_dt, time.perf_counter() - t_loop)
             wall = time.perf_counter() - t_loop
             bar.set_postfix_str(f"steps={solver.steps} dt={last_dt:.2e} "
                                 f"{n * (solver.steps - steps0) / max(wall, 1e-9):.3g} p-steps/s",
@@ -89,4 +95,8 @@ def run_scene(scene: Scene, out: str | Path, *, max_steps: int | None = None,
                        particle_steps_per_s=n * steps / wall if wall > 0 else 0.0,
                        peak_rss_bytes=peak_rss_bytes(), snapshots=writer.n_snapshots)
         atomic_write_json(out / "run.json", summary)
+        log.info("%s: %d steps to t = %.6g s in %.2f s stepping (%.3g particle-steps/s), "
+                 "peak memory %.0f MB", summary["status"], steps, solver.t, wall,
+                 summary["particle_steps_per_s"], summary["peak_rss_bytes"] / 1e6)
+        log.close()
     return summary

@@ -115,12 +115,14 @@ class Scene:
     description: str = ""
     sources: tuple = ()  # momentum-source regions
     wall_model: str = "generalised"  # [boundary] walls: "generalised" or "dynamic"
+    vtk: bool = False  # [output] vtk: snapshots also as ParaView .vtp files with a .pvd series
 
     def material_index(self, name: str) -> int:
         return [m.name for m in self.materials].index(name)
 
-    def with_overrides(self, dx: float | None = None, end_time: float | None = None) -> "Scene":
-        s = self
+    def with_overrides(self, dx: float | None = None, end_time: float | None = None,
+                       vtk: bool | None = None) -> "Scene":
+        s = self if vtk is None else replace(self, vtk=vtk)
         if dx is not None:
             if not dx > 0:
                 raise SceneError(f"{self.source}: --dx = {dx!r}: must be > 0")
@@ -406,9 +408,11 @@ def scene_from_dict(data: dict, source: str = "<scene>") -> Scene:
     _check_effects(effects, materials, source)
     out = root.table("output", None)
     snap = mon = None
+    vtk = False
     if out is not None:
         snap = out.number("snapshot_interval", None, positive=True)
         mon = out.number("monitor_interval", None, positive=True)
+        vtk = out.boolean("vtk", False)
         out.done()
     monitors = tuple(_monitor(t, dim, names) for t in root.tables("monitors"))
     sources = tuple(_source(t, dim, groups) for t in root.tables("sources"))
@@ -416,4 +420,4 @@ def scene_from_dict(data: dict, source: str = "<scene>") -> Scene:
         raise SceneError(f"{source}: sources: duplicate names {[x.name for x in sources]}")
     root.done()
     return Scene(source, name, dim, dx, end_time, (lo, hi), tuple(materials), blocks, walls,
-                 effects, monitors, v_max, level, snap, mon, description, sources, wall_model)
+                 effects, monitors, v_max, level, snap, mon, description, sources, wall_model, vtk)

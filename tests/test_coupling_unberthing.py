@@ -62,6 +62,11 @@ def test_scour_snapshots_and_report(unberthing, capsys):
     assert sorted(p.name for p in (out / "fluid" / "snapshots").iterdir())[:2] == ["snap_00000.h5", "snap_00001.h5"]
     r = report(out)
     assert (out / "report.png").stat().st_size > 10_000
+    fluid = r["components"][0]
+    assert fluid["folder"] == str(out / "fluid") and sorted(fluid["scour_probes"]) == ["scour_x0_5", "scour_x2", "scour_x5"]
+    assert fluid["scour_probes"]["scour_x0_5"]["final_m"] == pytest.approx(scour[-1])
+    assert (out / "fluid" / "bed" / "bed.h5").is_file() and (out / "fluid" / "velocity_final.png").is_file()
+    assert r["cost"]["particles"] == 15_713 and r["cost"]["status"] == "finished"
     assert r["signals"]["fluid.scour_x0_5"]["unit"] == "m"
     assert r["signals"]["ship.thrust"]["end"][0] == pytest.approx(series["ship.thrust"][-1])
     assert main(["report", str(out), "--json"]) == 0
@@ -73,7 +78,7 @@ def test_bed_level_ignores_grains_thrown_up(unberthing):
     solver = cosim.components["fluid"].solver
     monitors = Monitors(solver)
     spec = next(m for m in monitors.specs if m[0] == "scour_x2")
-    level = monitors._bed(spec)
+    level = monitors._level(spec)
     assert level == pytest.approx(0.0, abs=0.15)  # the bed top, z = 0
     p = solver.particles
     saved = p.pos.copy()
@@ -81,7 +86,7 @@ def test_bed_level_ignores_grains_thrown_up(unberthing):
     try:
         grain = np.flatnonzero(sand & (np.abs(p.pos[:, 0] - 2.0) < 0.15))[0]
         p.pos[grain, 1] = 8.0  # one grain high up in the water above the point
-        assert monitors._bed(spec) == pytest.approx(level, abs=0.05)
+        assert monitors._level(spec) == pytest.approx(level, abs=0.05)
         top = sand & (np.abs(p.pos[:, 0] - 2.0) < 1.0) & (p.pos[:, 1] > -0.6)
         p.pos[top, 0] += 20.0  # the top 0.6 m of the bed around the point carried away
         assert monitors.scene_values()["scour_x2"] == pytest.approx(0.6, abs=0.1)

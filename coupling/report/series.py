@@ -1,7 +1,6 @@
-"""`kolk report RUN`: the time series a run wrote (RUN/timeseries.h5), plotted and summed up.
-
-Every dataset but "time" is a signal: one panel each (a vector signal, one line per component)
-in RUN/report.png, and start, end, min and max of each in the summary."""
+"""The time series a run wrote (RUN/timeseries.h5): every dataset but "time" is a signal, one
+panel each (a vector signal, one line per component) in RUN/report.png, and start, end, min and
+max of each in the summary."""
 from __future__ import annotations
 
 import json
@@ -45,31 +44,29 @@ def summary(data: dict, units: dict) -> dict:
     return out
 
 
-def report(folder: Path) -> dict:
+def series_figure(path: Path, data: dict, stats: dict) -> Path:
+    """One panel per signal (the first MAX_PANELS) against time."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    data, units = read_run(folder)
-    stats = summary(data, units)
     names = list(stats)[:MAX_PANELS]
     t = data["time"]
-    fig, axes = plt.subplots(len(names), 1, figsize=(8, 1.9 * len(names) + 0.5), sharex=True, squeeze=False)
+    fig, axes = plt.subplots(max(1, len(names)), 1, figsize=(8, 1.9 * max(1, len(names)) + 0.5), sharex=True,
+                             squeeze=False)
     for ax, name in zip(axes[:, 0], names):
         ax.plot(t, data[name].reshape(t.size, -1), lw=1)
         ax.set_ylabel(f"[{stats[name]['unit']}]" if stats[name]["unit"] else "")
         ax.set_title(name, fontsize=8)
     axes[-1, 0].set_xlabel("t [s]")
     fig.tight_layout()
-    figure = Path(folder) / "report.png"
-    atomic_path_write(figure, lambda p: fig.savefig(p, dpi=110, format="png"))
+    atomic_path_write(path, lambda p: fig.savefig(p, dpi=110, format="png"))
     plt.close(fig)
-    return {"run": str(folder), "samples": int(t.size), "t_end": float(t[-1]) if t.size else 0.0,
-            "signals": stats, "figure": str(figure)}
+    return path
 
 
-def describe(r: dict) -> str:
+def describe_series(r: dict) -> str:
     lines = [f"{r['run']}: {r['samples']} samples to t = {r['t_end']:.4g} s"]
     for name, s in r["signals"].items():
         fmt = lambda xs: ", ".join(f"{x:.4g}" for x in xs)  # noqa: E731

@@ -1,0 +1,139 @@
+"""Bed level from a run's particle snapshots: a profile along x (2D) or a topography grid over
+(x, y) (3D) at every snapshot, the top of the soil materials by sph_core.levels (the 1/2 level of
+the kernel-summed soil volume fraction; accurate to about a quarter spacing on a bed that is flat
+over the kernel support, blurred over h = 2.4 dx). Saved as <snapshots' folder>/bed/bed.h5 and
+one CSV per snapshot time."""
+from __future__ import annotations
+
+import csv
+import io
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from sph_core.kernel import normalisation
+from sph_core.levels import level_points
+from sph_core.monitors import LEVEL_STEP
+from sph_core.output import atomic_write_text, write_h5
+
+SPACING_2D = 1.0  # profile point spacing, in particle spacings
+SPACING_3D = 2.0  # topography grid spacing, in particle spacings
+METHOD = ("top of the soil materials: where the kernel-summed soil volume fraction sum_j V_j W "
+          "falls to 1/2 along the vertical (sph_core.levels); blurred over h = 2.4 dx")
+
+
+@dataclass
+class Snapshot:
+    path: Path
+    time: float
+    dim: int
+    dx: float
+    h: float
+    data: dict
+    materials: list
+    soil: list  # names of the soil materials
+    probes: dict  # level probes of the scene: {name: {kind, material, point}}
+    groups: list
+
+
+def read_snapshot(path: Path) -> Snapshot:
+    with h5py.File(path, "r") as f:
+        a = f.attrs
+        data = {k: np.asarray(f[k]) for k in f}
+        dim, dx = int(a["dim"]), float(a["dx"])
+        return Snapshot(Path(path), float(a["time"]), dim, dx, float(a.get("support", 2.4 * dx)), data,
+                        json.loads(a["materials"]), json.loads(a.get("soil_materials", "[]")),
+                        json.loads(a.get("probes", "{}")), json.loads(a.get("wall_groups", "[]")))
+
+
+def snapshot_files(folder: Path) -> list[Path]:
+    return sorted((Path(folder) / "snapshots").glob("snap_*.h5"))
+
+
+def soil_mask(s: Snapshot) -> np.ndarray:
+    soil = [s.materials.index(m) for m in s.soil]
+    return (s.data["wall_group"] < 0) & np.isin(s.data["material"], soil)
+
+
+def bed_levels(s: Snapshot, points: np.ndarray) -> np.ndarray:
+    """Bed level above horizontal points (m, dim - 1) of one snapshot."""
+    d = s.data
+    if "mass" not in d:
+        raise ValueError(f"{s.path}: no 'mass' dataset (written by kolk 0.1 snapshots since the bed analysis)")
+    return level_points(d["position"], d["mass"] / d["density"], soil_mask(s), points, s.dim, s.h,
+                        normalisation(s.dim, s.h), LEVEL_STEP * s.dx)
+
+
+def bed_points(s: Snapshot, spacing: float | None = None) -> tuple[list[np.ndarray], np.ndarray]:
+    """Axes ([x] or [x, y]) over the soil's horizontal extent in snapshot s, and the points."""
+    mask = soil_mask(s)
+    xy = s.data["position"][mask, : s.dim - 1]
+    step = spacing or (SPACING_2D if s.dim == 2 else SPACING_3D) * s.dx
+    axes = [np.arange(xy[:, a].min(), xy[:, a].max() + 0.5 * step, step) for a in range(s.dim - 1)]
+    grid = np.meshgrid(*axes, indexing="xy")  # 3D: (ny, nx)
+    return axes, np.stack([g.ravel() for g in grid], axis=1)
+
+
+@dataclass
+class BedSeries:
+    times: np.ndarray  # (k,)
+    axes: list  # [x] or [x, y]
+    level: np.ndarray  # (k, nx) or (k, ny, nx); nan where no soil
+    files: list  # [bed.h5, csv...]
+
+    @property
+    def scour(self) -> np.ndarray:
+        """Initial level minus level: positive where eroded."""
+        return self.level[0] - self.level
+
+
+def bed_series(folder: Path, times: list[float] | None = None, spacing: float | None = None) -> BedSeries | None:
+    """Bed levels at every snapshot in folder/snapshots (or those nearest to `times`, always with
+    the first); None when the run has no soil. Writes folder/bed/bed.h5 and bed_t<time>.csv."""
+    files = snapshot_files(folder)
+    if not files:
+        return None
+    first = read_snapshot(files[0])
+    if not first.soil or not soil_mask(first).any():
+        return None
+    if times:
+        stamps = np.array([_time_of(f) for f in files])
+        picked = {0} | {int(np.argmin(np.abs(stamps - t))) for t in times}
+        files = [files[i] for i in sorted(picked)]
+    axes, points = bed_points(first)
+    shape = tuple(a.size for a in reversed(axes))  # (nx,) or (ny, nx)
+    ts, levels = [], []
+    for f in files:
+        s = read_snapshot(f)
+        ts.append(s.time)
+        levels.append(bed_levels(s, points).reshape(shape))
+    series = BedSeries(np.array(ts), axes, np.array(levels), [])
+    series.files = _save(Path(folder) / "bed", series, first)
+    return series
+
+
+def _time_of(path: Path) -> float:
+    with h5py.File(path, "r") as f:
+        return float(f.attrs["time"])
+
+
+def _save(folder: Path, b: BedSeries, s: Snapshot) -> list[Path]:
+    names = ["x", "y"][: len(b.axes)]
+    data = {"time": b.times, **dict(zip(names, b.axes)), "level": b.level, "scour": b.scour}
+    write_h5(folder / "bed.h5", data, {"dx": s.dx, "dim": s.dim, "method": METHOD,
+                                       "soil_materials": json.dumps(s.soil)})
+    files = [folder / "bed.h5"]
+    grid = np.meshgrid(*b.axes, indexing="xy")
+    for t, level, scour in zip(b.times, b.level, b.scour):
+        buf = io.StringIO()
+        w = csv.writer(buf)
+        w.writerow([*names, "level_m", "scour_m"])
+        for row in zip(*(g.ravel() for g in grid), level.ravel(), scour.ravel()):
+            w.writerow([f"{v:.6g}" for v in row])
+        path = folder / f"bed_t{t:09.3f}.csv"
+        atomic_write_text(path, buf.getvalue())
+        files.append(path)
+    return files

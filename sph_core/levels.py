@@ -1,0 +1,144 @@
+"""The level of a material's top above horizontal points: the free surface of the water, the bed
+of a soil.
+
+Method: along the vertical line through a point, the kernel-summed volume fraction of the
+material's particles, phi(z) = sum_j V_j W(|x - x_j|, h) (eq. 1, V_j = m_j / rho_j), is scanned
+upwards in steps dz from the lowest particle within h of the line; the level is where phi first
+falls below 1/2 after having reached it (the top of the material's continuous column), linearly
+interpolated between scan levels. Under a flat top of a regular lattice phi = 1/2 at the
+lattice's geometric top (half a spacing above the top particles). nan where phi never reaches
+1/2 (no column of the material there: for a bed, eroded down to the fixed floor).
+
+Resolution: the level is accurate to about dz + dx/4 where the top is flat on the scale of the
+kernel support h = 2.4 dx; it is blurred over h, so a pit or mound narrower than about 2 h reads
+shallower than it is. Grains and clumps lifted into the water above the column do not count
+(a lone particle cannot reach phi = 1/2 anyway: V W(0) = 0.32 in 2D, 0.18 in 3D); a clump
+resting on the column, or closer to it than about dx, is read as part of it.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from sph_core.kernel import w
+
+THRESHOLD = 0.5  # volume fraction at the material's top [-]
+
+
+@njit(cache=True)
+def _column_bins(pos, select, up, lo, cell, nx, ny):
+    """Selected particles sorted by horizontal cell of edge `cell`: (order, start)."""
+    n_cells = nx * ny
+    key = np.empty(pos.shape[0], np.int64)
+    count = np.zeros(n_cells + 1, np.int64)
+    for i in range(pos.shape[0]):
+        key[i] = -1
+        if not select[i]:
+            continue
+        cx = min(max(int((pos[i, 0] - lo[0]) / cell), 0), nx - 1)
+        cy = 0
+        if up == 2:
+            cy = min(max(int((pos[i, 1] - lo[1]) / cell), 0), ny - 1)
+        key[i] = cx + nx * cy
+        count[key[i] + 1] += 1
+    for c in range(n_cells):
+        count[c + 1] += count[c]
+    order = np.empty(count[n_cells], np.int64)
+    fill = count[:-1].copy()
+    for i in range(pos.shape[0]):
+        if key[i] >= 0:
+            order[fill[key[i]]] = i
+            fill[key[i]] += 1
+    return order, count
+
+
+@njit(cache=True)
+def _level(pos, vol, points, p, up, order, start, lo, cell, nx, ny, h, sigma, dz):
+    """The level above points[p], or nan where phi never reaches the threshold."""
+    cx = min(max(int((points[p, 0] - lo[0]) / cell), 0), nx - 1)
+    cy = 0
+    if up == 2:
+        cy = min(max(int((points[p, 1] - lo[1]) / cell), 0), ny - 1)
+    m = 0
+    for jy in range(max(cy - 1, 0), min(cy + 2, ny)):
+        for jx in range(max(cx - 1, 0), min(cx + 2, nx)):
+            m += start[jx + nx * jy + 1] - start[jx + nx * jy]
+    cand = np.empty(m, np.int64)
+    r2 = np.empty(m)  # horizontal distance squared
+    m = 0
+    for jy in range(max(cy - 1, 0), min(cy + 2, ny)):
+        for jx in range(max(cx - 1, 0), min(cx + 2, nx)):
+            c = jx + nx * jy
+            for k in range(start[c], start[c + 1]):
+                i = order[k]
+                d2 = 0.0
+                for a in range(up):
+                    d2 += (pos[i, a] - points[p, a]) ** 2
+                if d2 < h * h:
+                    cand[m] = i
+                    r2[m] = d2
+                    m += 1
+    if m == 0:
+        return math.nan
+    zc = np.empty(m)
+    for k in range(m):
+        zc[k] = pos[cand[k], up]
+    by_z = np.argsort(zc)  # lowest first
+    z = zc[by_z[0]]
+    z_end = zc[by_z[m - 1]] + h
+    first = 0
+    inside = False
+    prev_z = z
+    prev_s = 0.0
+    while z <= z_end:
+        while first < m and zc[by_z[first]] <= z - h:
+            first += 1
+        s = 0.0
+        for k in range(first, m):
+            j = by_z[k]
+            dzj = zc[j] - z
+            if dzj >= h:
+                break
+            d2 = r2[j] + dzj * dzj
+            if d2 < h * h:
+                s += w(math.sqrt(d2), h, sigma) * vol[cand[j]]
+        if inside and s < THRESHOLD:
+            return prev_z + (z - prev_z) * (prev_s - THRESHOLD) / (prev_s - s)
+        inside = inside or s >= THRESHOLD
+        prev_z, prev_s = z, s
+        z += dz
+    return math.nan
+
+
+@njit(cache=True, parallel=True)
+def levels(pos, vol, select, points, h, sigma, dz):
+    """Level of the selected particles' top above each horizontal point (points: (m, dim - 1),
+    the vertical axis is the last of pos's first dim columns); nan where there is none."""
+    up = points.shape[1]
+    lo = np.full(2, np.inf)
+    hi = np.full(2, -np.inf)
+    for i in range(pos.shape[0]):
+        if select[i]:
+            for a in range(up):
+                lo[a] = min(lo[a], pos[i, a])
+                hi[a] = max(hi[a], pos[i, a])
+    out = np.full(points.shape[0], np.nan)
+    if not lo[0] <= hi[0]:
+        return out  # nothing selected
+    nx = max(1, int((hi[0] - lo[0]) / h) + 1)
+    ny = max(1, int((hi[1] - lo[1]) / h) + 1) if up == 2 else 1
+    order, start = _column_bins(pos, select, up, lo, h, nx, ny)
+    for p in prange(points.shape[0]):
+        out[p] = _level(pos, vol, points, p, up, order, start, lo, h, nx, ny, h, sigma, dz)
+    return out
+
+
+def level_points(pos, vol, select, points, dim: int, h: float, sigma: float, dz: float) -> np.ndarray:
+    """levels() for particle arrays of a dim-D run (pos: (n, >= dim)) and horizontal points
+    (m, dim - 1) or one point, made contiguous arrays of the right types."""
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, dim - 1)
+    return levels(np.ascontiguousarray(pos[:, :dim], dtype=np.float64),
+                  np.ascontiguousarray(vol, dtype=np.float64), np.ascontiguousarray(select, dtype=np.bool_),
+                  np.ascontiguousarray(pts), float(h), float(sigma), float(dz))
