@@ -7,7 +7,9 @@ upwards in steps dz from the lowest particle within h of the line; the level is 
 falls below 1/2 after having reached it (the top of the material's continuous column), linearly
 interpolated between scan levels. Under a flat top of a regular lattice phi = 1/2 at the
 lattice's geometric top (half a spacing above the top particles). nan where phi never reaches
-1/2 (no column of the material there: for a bed, eroded down to the fixed floor).
+1/2 (no column of the material there). A bed (on_floor) must stand on the floor: its column
+starts within 2 h of the material's lowest level anywhere in the domain (a bed on a flat,
+fixed floor), else the level is nan: eroded down to the floor.
 
 Resolution: the level is accurate to about dz + dx/4 where the top is flat on the scale of the
 kernel support h = 2.4 dx; it is blurred over h, so a pit or mound narrower than about 2 h reads
@@ -55,8 +57,9 @@ def _column_bins(pos, select, up, lo, cell, nx, ny):
 
 
 @njit(cache=True)
-def _level(pos, vol, points, p, up, order, start, lo, cell, nx, ny, h, sigma, dz):
-    """The level above points[p], or nan where phi never reaches the threshold."""
+def _level(pos, vol, points, p, up, order, start, lo, cell, nx, ny, h, sigma, dz, z_floor):
+    """The level above points[p], or nan where phi never reaches the threshold (or, with a
+    finite z_floor, does not reach it within 2 h above z_floor)."""
     cx = min(max(int((points[p, 0] - lo[0]) / cell), 0), nx - 1)
     cy = 0
     if up == 2:
@@ -86,8 +89,9 @@ def _level(pos, vol, points, p, up, order, start, lo, cell, nx, ny, h, sigma, dz
     for k in range(m):
         zc[k] = pos[cand[k], up]
     by_z = np.argsort(zc)  # lowest first
-    z = zc[by_z[0]]
+    z = zc[by_z[0]] if math.isnan(z_floor) else z_floor
     z_end = zc[by_z[m - 1]] + h
+    z_enter = z + 2.0 * h if not math.isnan(z_floor) else math.inf
     first = 0
     inside = False
     prev_z = z
@@ -107,23 +111,30 @@ def _level(pos, vol, points, p, up, order, start, lo, cell, nx, ny, h, sigma, dz
         if inside and s < THRESHOLD:
             return prev_z + (z - prev_z) * (prev_s - THRESHOLD) / (prev_s - s)
         inside = inside or s >= THRESHOLD
+        if not inside and z > z_enter:
+            return math.nan  # no column standing on the floor: eroded down to it
         prev_z, prev_s = z, s
         z += dz
     return math.nan
 
 
 @njit(cache=True, parallel=True)
-def levels(pos, vol, select, points, h, sigma, dz):
+def levels(pos, vol, select, points, h, sigma, dz, on_floor):
     """Level of the selected particles' top above each horizontal point (points: (m, dim - 1),
-    the vertical axis is the last of pos's first dim columns); nan where there is none."""
+    the vertical axis is the last of pos's first dim columns); nan where there is none. With
+    on_floor (a bed), the column must stand on the material's lowest level anywhere: a clump
+    above a spot eroded down to the floor is no bed."""
     up = points.shape[1]
     lo = np.full(2, np.inf)
     hi = np.full(2, -np.inf)
+    bottom = np.inf
     for i in range(pos.shape[0]):
         if select[i]:
+            bottom = min(bottom, pos[i, up])
             for a in range(up):
                 lo[a] = min(lo[a], pos[i, a])
                 hi[a] = max(hi[a], pos[i, a])
+    z_floor = bottom if on_floor else np.nan
     out = np.full(points.shape[0], np.nan)
     if not lo[0] <= hi[0]:
         return out  # nothing selected
@@ -131,14 +142,15 @@ def levels(pos, vol, select, points, h, sigma, dz):
     ny = max(1, int((hi[1] - lo[1]) / h) + 1) if up == 2 else 1
     order, start = _column_bins(pos, select, up, lo, h, nx, ny)
     for p in prange(points.shape[0]):
-        out[p] = _level(pos, vol, points, p, up, order, start, lo, h, nx, ny, h, sigma, dz)
+        out[p] = _level(pos, vol, points, p, up, order, start, lo, h, nx, ny, h, sigma, dz, z_floor)
     return out
 
 
-def level_points(pos, vol, select, points, dim: int, h: float, sigma: float, dz: float) -> np.ndarray:
+def level_points(pos, vol, select, points, dim: int, h: float, sigma: float, dz: float,
+                 on_floor: bool = False) -> np.ndarray:
     """levels() for particle arrays of a dim-D run (pos: (n, >= dim)) and horizontal points
     (m, dim - 1) or one point, made contiguous arrays of the right types."""
     pts = np.asarray(points, dtype=np.float64).reshape(-1, dim - 1)
     return levels(np.ascontiguousarray(pos[:, :dim], dtype=np.float64),
                   np.ascontiguousarray(vol, dtype=np.float64), np.ascontiguousarray(select, dtype=np.bool_),
-                  np.ascontiguousarray(pts), float(h), float(sigma), float(dz))
+                  np.ascontiguousarray(pts), float(h), float(sigma), float(dz), bool(on_floor))

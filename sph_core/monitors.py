@@ -89,13 +89,13 @@ class Monitors:
     def _level(self, spec) -> float:
         """Top of the spec's material (any fluid when none) above its point (sph_core.levels):
         for a soil its bed, where a few grains thrown up into the water do not count."""
-        s, (_, _, mat, point) = self.solver, spec
+        s, (_, kind, mat, point) = self.solver, spec
         p = s.particles
         select = p.group < 0
         if mat >= 0:
             select &= p.mat == mat
         return float(level_points(p.pos, p.mass / p.rho, select, point, s.dim, s.h, s.sigma,
-                                  LEVEL_STEP * s.scene.dx)[0])
+                                  LEVEL_STEP * s.scene.dx, on_floor=kind != "surface")[0])
 
     def units(self) -> dict:
         """Unit of each value that values() returns, and of time."""

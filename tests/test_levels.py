@@ -19,10 +19,10 @@ def lattice(dim, extent, top):
     return grid[grid[:, -1] < top(grid[:, :-1])]
 
 
-def level(pos, points, dim):
+def level(pos, points, dim, on_floor=False):
     h = SUPPORT_PER_DX * DX
     return level_points(pos, np.full(len(pos), DX ** dim), np.ones(len(pos), bool), points, dim, h,
-                        normalisation(dim, h), 0.25 * DX)
+                        normalisation(dim, h), 0.25 * DX, on_floor)
 
 
 @pytest.mark.parametrize("dim", [2, 3])
@@ -77,6 +77,16 @@ def test_a_clump_carried_above_the_bed_is_not_bed(dim):
     pts = np.full((1, dim - 1), 1.0 + DX)
     assert level(clump, pts, dim)[0] == pytest.approx(0.9 + 2.5 * DX, abs=DX)  # a clump reads alone
     assert level(np.vstack([pos, clump]), pts, dim)[0] == pytest.approx(0.5, abs=0.1 * DX)
+
+
+def test_a_clump_over_a_spot_eroded_to_the_floor_is_no_bed():
+    """The bed is gone around x = 1 (a hole through to the floor); a clump hangs above it."""
+    pos = lattice(2, [2.0], lambda x: np.where(np.abs(x[:, 0] - 1.0) < 0.3, 0.0, 0.5))
+    clump = np.stack(np.meshgrid(1.0 + np.arange(3) * DX, 0.8 + np.arange(3) * DX, indexing="ij"), -1).reshape(-1, 2)
+    both = np.vstack([pos, clump])
+    assert np.isnan(level(both, np.array([[1.05]]), 2, on_floor=True)[0])
+    assert level(both, np.array([[1.05]]), 2)[0] == pytest.approx(0.8 + 2.5 * DX, abs=DX)  # a free surface would
+    assert level(both, np.array([[0.4]]), 2, on_floor=True)[0] == pytest.approx(0.5, abs=0.1 * DX)
 
 
 def test_no_particles_near_the_line_gives_nan():

@@ -64,7 +64,7 @@ def bed_levels(s: Snapshot, points: np.ndarray) -> np.ndarray:
     if "mass" not in d:
         raise ValueError(f"{s.path}: no 'mass' dataset (written by kolk 0.1 snapshots since the bed analysis)")
     return level_points(d["position"], d["mass"] / d["density"], soil_mask(s), points, s.dim, s.h,
-                        normalisation(s.dim, s.h), LEVEL_STEP * s.dx)
+                        normalisation(s.dim, s.h), LEVEL_STEP * s.dx, on_floor=True)
 
 
 def bed_points(s: Snapshot, spacing: float | None = None) -> tuple[list[np.ndarray], np.ndarray]:
