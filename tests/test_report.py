@@ -86,3 +86,31 @@ def test_report_command_json(run, capsys):
     bed = r["components"][0]["bed"]
     assert bed["times_s"] == pytest.approx([0.0, 0.06])  # the first, and the nearest to 0.05 s
     assert r["cost"]["particles"] > 0 and r["components"][0]["scour_probes"]["scour_x1_1"]["point"] == [1.1]
+
+
+def test_report_of_a_3d_run_maps_the_bed(tmp_path):
+    """Two synthetic 3D snapshots, a flat bed then a pit: topography map, centre-line profile and
+    renders, and the deepest scour found at the pit."""
+    from sph_core.output import write_h5
+
+    dx = 0.05
+    axes = [np.arange(0, 1.0, dx) + dx / 2, np.arange(0, 0.6, dx) + dx / 2, np.arange(0, 0.3, dx) + dx / 2]
+    grid = np.stack([g.ravel() for g in np.meshgrid(*axes, indexing="ij")], axis=1)
+    pit = np.hypot(grid[:, 0] - 0.5, grid[:, 1] - 0.3) < 0.2
+    probes = json.dumps({"scour_c": {"kind": "scour", "material": "sand", "point": [0.5, 0.3]}})
+    for k, pos in enumerate([grid, grid[~pit | (grid[:, 2] < 0.15)]]):
+        n = len(pos)
+        write_h5(tmp_path / "snapshots" / f"snap_{k:05d}.h5",
+                 {"position": pos, "mass": np.full(n, 1600 * dx ** 3), "density": np.full(n, 1600.0),
+                  "material": np.zeros(n, np.int32), "wall_group": np.full(n, -1), "velocity": 0.1 * pos,
+                  "phase": np.full(n, 2, np.int8)},
+                 {"time": float(k), "dim": 3, "dx": dx, "materials": '["sand"]', "soil_materials": '["sand"]',
+                  "probes": probes})
+    write_h5(tmp_path / "timeseries.h5", {"time": np.array([0.0, 1.0]), "scour_c": np.array([0.0, 0.15])}, {})
+    r = report(tmp_path)
+    c = r["components"][0]
+    assert c["bed"]["final_max_scour"]["m"] == pytest.approx(0.15, abs=0.5 * dx)
+    assert np.hypot(*(np.array(c["bed"]["final_max_scour"]["at"]) - [0.5, 0.3])) < 0.2
+    assert c["scour_probes"]["scour_c"]["max_m"] == 0.15
+    for f in c["figures"]:
+        assert not_blank(f), f

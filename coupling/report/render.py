@@ -31,7 +31,8 @@ def _plotter(s: Snapshot, pos: np.ndarray):
     height = int(np.clip(WIDTH * tall / max(wide, 1e-12), 300, WIDTH)) + 120
     p = pv.Plotter(off_screen=True, window_size=(WIDTH, height))
     p.set_background("white")
-    return p, max(1.0, 0.9 * WIDTH / max(wide, 1e-12) * s.dx)
+    size = 0.9 * WIDTH / max(wide, 1e-12) * s.dx * (1.0 if s.dim == 2 else 0.5)  # 3D: seen at a slant
+    return p, max(1.0, size)
 
 
 def _finish(p, s: Snapshot, path: Path, title: str) -> Path:
@@ -44,6 +45,7 @@ def _finish(p, s: Snapshot, path: Path, title: str) -> Path:
         w, h = p.window_size
         p.camera.parallel_scale = 0.53 * max(hi[2] - lo[2], (hi[0] - lo[0]) * h / w)
     else:
+        p.enable_eye_dome_lighting()  # depth cues for a point cloud
         p.view_isometric()
         p.reset_camera()
     atomic_path_write(path, lambda f: p.screenshot(str(f)))
