@@ -1,4 +1,4 @@
-"""The `kolk` command: run, validate, bench, report, fmu."""
+"""The `kolk` command: run, validate, study, bench, report, fmu."""
 from __future__ import annotations
 
 import argparse
@@ -8,6 +8,7 @@ from pathlib import Path
 
 from sph_core.schema import SceneError
 
+STUDIES = ("stability", "accuracy")
 VALIDATION_CASES = ("hydrostatic", "dambreak", "couette", "granular_collapse", "louvain", "wave-tank")
 
 
@@ -90,6 +91,27 @@ def cmd_validate(args) -> int:
     return 0
 
 
+def cmd_study(args) -> int:
+    import importlib
+
+    case = importlib.import_module(f"examples.{args.study}")
+    extra = {}
+    if args.cases:
+        if args.study != "accuracy":
+            raise SceneError(f"study {args.study}: --cases = {args.cases!r}: only the accuracy study has cases")
+        extra["cases"] = [c.strip() for c in args.cases.split(",") if c.strip()]
+        unknown = sorted(set(extra["cases"]) - set(case.CASES))
+        if unknown:
+            raise SceneError(f"study accuracy: --cases = {args.cases!r}: no case {', '.join(unknown)} "
+                             f"(cases: {', '.join(case.CASES)})")
+    result = case.run(out=args.out or Path("runs") / "study" / args.study, quick=args.quick, **extra)
+    if args.json:
+        _emit_json(result)
+    else:
+        print(case.describe(result))
+    return 0
+
+
 def cmd_bench(args) -> int:
     from sph_core.bench import bench, describe, shares
 
@@ -144,6 +166,17 @@ def parser() -> argparse.ArgumentParser:
     v.add_argument("--json", action="store_true")
     v.add_argument("--quiet", action="store_true")
     v.set_defaults(handler=cmd_validate)
+
+    st = sub.add_parser("study", help="studies across cases: accuracy (error against wall time across resolutions and "
+                        "coupling steps), stability (each hard case with and "
+                        "without its safeguard)")
+    st.add_argument("study", choices=STUDIES)
+    st.add_argument("--quick", action="store_true", help="fewer steps: a first look in under a minute")
+    st.add_argument("--out", type=Path, help="output folder (default runs/study/<study>)")
+    st.add_argument("--cases", help="accuracy: only these cases, comma-separated (hydrostatic, dambreak, "
+                    "couette, waves, ship, coupling)")
+    st.add_argument("--json", action="store_true")
+    st.set_defaults(handler=cmd_study)
 
     b = sub.add_parser("bench", help="particle-steps per second of a 2D dam break or erosional dam break")
     b.add_argument("--case", choices=("dambreak", "louvain"), default="dambreak",

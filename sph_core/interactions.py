@@ -174,13 +174,19 @@ def stress_pass(rho, vel, mat, eos, visc, turb, soil, susp, strain, conc, p, p_r
 
 @njit(cache=True, parallel=True, error_model="numpy")
 def momentum_pass(pos, mass, needs_acc, movable, keys, cell_start, nx, ny, nz, h, sigma,
-                  visc, gravity, p_rho2, tau_rho2, acc):
+                  visc, gravity, p_rho2, tau_rho2, acc, r_wall, d_wall):
     """Momentum, eq. 3 with sigma = -p I + tau (eq. 4):
     dv_i/dt = sum_j m_j (sigma_i / rho_i^2 + sigma_j / rho_j^2) . grad_i W_ij + f_i / rho_i.
     Computed for particles flagged needs_acc (fluid, and walls whose force is wanted);
     a wall particle sums only its pairs with fluid and soil, so m a is the force they
-    exert on it. The body force is added to movable particles only."""
+    exert on it. The body force is added to movable particles only.
+    A safety net against wall penetration: a fluid and a wall particle closer than r_wall
+    repel by Monaghan's (1994) force d_wall [(r_wall / r)^4 - (r_wall / r)^2] r_ij / r^2 (per
+    unit mass of the fluid particle; the wall particle takes the reaction). With r_wall below
+    the spacing it never acts on fluid resting at or moving along a wall (its particles keep
+    half a spacing from the wall's face), only on a particle driven into the wall by an impact."""
     h2 = h * h
+    rw2 = r_wall * r_wall
     for i in prange(pos.shape[0]):
         if not needs_acc[i]:
             acc[i, 0] = acc[i, 1] = acc[i, 2] = 0.0
@@ -199,6 +205,14 @@ def momentum_pass(pos, mass, needs_acc, movable, keys, cell_start, nx, ny, nz, h
                 if r2 >= h2 or j == i or (wall_i and not movable[j]):
                     continue
                 r = math.sqrt(r2)
+                if r2 < rw2 and movable[i] != movable[j]:
+                    q2 = rw2 / r2
+                    rep = d_wall * (q2 * q2 - q2) / r2
+                    if wall_i:
+                        rep *= mass[j] / mass[i]
+                    ax += rep * rx
+                    ay += rep * ry
+                    az += rep * rz
                 f = mass[j] * dw_dr(r, h, sigma) / r
                 dwx, dwy, dwz = f * rx, f * ry, f * rz
                 pp = pi + p_rho2[j]

@@ -1,7 +1,7 @@
 """Scenes: the TOML description of an SPH case, validated before any work starts.
 
 Tables: [scene] (name, dim, dx, end_time), [domain] (min, max), [sound] (v_max),
-[initial] (hydrostatic_level), [boundary] (walls), [[materials]], [[blocks]],
+[initial] (hydrostatic_level), [boundary] (walls, repulsion), [[materials]], [[blocks]],
 [[walls]], [[sources]],
 [effects.*], [output], [[monitors]]. Blocks: box, tank, polygon (2D, vertices), annulus,
 hdf5; monitors: extent, pressure, surface, bed, scour (sph_core.monitors); effects: gravity,
@@ -33,6 +33,7 @@ MOTION_KINDS = ("fixed", "constant", "table", "external")
 MONITOR_KINDS = ("extent", "pressure", "surface", "bed", "scour")
 WALL_MODELS = ("generalised", "dynamic")  # see sph_core/walls.py
 WALL_LAYERS = 3  # wall thickness in particles: covers the support h = 2.4 dx
+WALL_REPULSION = 0.75  # range of the wall safety net (interactions.momentum_pass) [spacings]
 
 
 @dataclass(frozen=True)
@@ -116,6 +117,7 @@ class Scene:
     sources: tuple = ()  # momentum-source regions
     wall_model: str = "generalised"  # [boundary] walls: "generalised" or "dynamic"
     vtk: bool = False  # [output] vtk: snapshots also as ParaView .vtp files with a .pvd series
+    wall_repulsion: float = WALL_REPULSION  # [boundary] repulsion: range of the wall safety net [spacings], 0 off
 
     def material_index(self, name: str) -> int:
         return [m.name for m in self.materials].index(name)
@@ -395,8 +397,12 @@ def scene_from_dict(data: dict, source: str = "<scene>") -> Scene:
         snd.done()
     bnd = root.table("boundary", None)
     wall_model = "generalised"
+    repulsion = WALL_REPULSION
     if bnd is not None:
         wall_model = bnd.string("walls", wall_model, choices=WALL_MODELS)
+        repulsion = bnd.number("repulsion", repulsion)
+        if not 0.0 <= repulsion < 1.0:
+            raise bnd.fail("repulsion", repulsion, "must be in [0, 1) spacings (0: off)")
         bnd.done()
     ini = root.table("initial", None)
     level = None
@@ -420,4 +426,5 @@ def scene_from_dict(data: dict, source: str = "<scene>") -> Scene:
         raise SceneError(f"{source}: sources: duplicate names {[x.name for x in sources]}")
     root.done()
     return Scene(source, name, dim, dx, end_time, (lo, hi), tuple(materials), blocks, walls,
-                 effects, monitors, v_max, level, snap, mon, description, sources, wall_model, vtk)
+                 effects, monitors, v_max, level, snap, mon, description, sources, wall_model, vtk,
+                 repulsion)

@@ -326,7 +326,8 @@ class Solver:
                                self.visc, self.p, self.p_rho2, self.tau_rho2, self.mu_eff)
         momentum_pass(p.pos, p.mass, p.needs_acc, p.movable, self.keys, self.cell_start,
                       g.nx, g.ny, g.nz, self.h, self.sigma, self.visc, self.gravity,
-                      self.p_rho2, self.tau_rho2, self.acc)
+                      self.p_rho2, self.tau_rho2, self.acc, self.scene.wall_repulsion * self.scene.dx,
+                      self.v_max ** 2)
 
     def stable_dt(self) -> float:
         p = self.particles

@@ -118,3 +118,18 @@ def test_bench_louvain_times_each_effect_and_drops_what_needs_it(capsys):
     assert next(x for x in s["shares"] if x["effect"] == "soil")["also_off"] == ["suspension"]
     assert main(["bench", "--case", "louvain", "--off", "sand"]) == 2
     assert "unknown effect 'sand'" in capsys.readouterr().err
+
+
+def test_study_accuracy_orders_of_the_ship_ode_and_the_coupling_step(tmp_path, capsys):
+    """RK4 converges at order 4 in its substep; the Gauss-Seidel coupling with held inputs at
+    order 1 in its macro step (error against a run at a ten times smaller step)."""
+    assert main(["study", "accuracy", "--cases", "ship,coupling", "--out", str(tmp_path), "--json"]) == 0
+    r = json.loads(capsys.readouterr().out.splitlines()[-1])
+    orders = {c["name"]: c["order"] for c in r["cases"]}
+    assert orders["ship"] == pytest.approx(4.0, abs=0.3) and orders["coupling"] == pytest.approx(1.0, abs=0.15)
+    point = r["cases"][1]["points"][0]
+    assert set(point) == {"param", "value", "particles", "steps", "wall_s", "error"} and point["particles"] > 0
+    assert (tmp_path / "accuracy.csv").read_text().count("\n") == 1 + 4 + 3
+    assert (tmp_path / "accuracy.png").stat().st_size > 10_000
+    assert main(["study", "accuracy", "--cases", "tide"]) == 2
+    assert "no case tide" in capsys.readouterr().err
