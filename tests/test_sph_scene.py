@@ -474,3 +474,17 @@ def test_base_toml_is_the_base_dict():
     import tomllib
 
     assert tomllib.loads(BASE_TOML) == BASE
+
+
+@pytest.mark.parametrize("value", [1.5, -0.1])
+def test_wall_repulsion_out_of_range_names_key_and_value(value):
+    d = base()
+    d["boundary"] = {"repulsion": value}
+    assert_load_fails(d, "boundary.repulsion", repr(value), "spacings")
+
+
+def test_wall_repulsion_zero_switches_the_safety_net_off():
+    d = base()
+    d["boundary"] = {"repulsion": 0.0}
+    assert scene_from_dict(d, SOURCE).wall_repulsion == 0.0
+    assert scene_from_dict(base(), SOURCE).wall_repulsion == 0.75
