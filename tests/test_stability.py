@@ -1,9 +1,12 @@
 """Hard cases stay numerically stable (`pytest -k stability`): each case runs coarse and checks
 no NaN or inf, every material's density within 3 % of its rho0, the kinetic energy bounded (and
 decaying where nothing drives the flow), no particle through a wall, none removed, and the time
-step (eq. 17) never below a quarter of its acoustic and viscous limit at the start. "Through a
-wall" is past its first layer of particles (half a spacing behind its face)."""
+step (eq. 17) never below a quarter of its acoustic and viscous limit at the start, after every
+step (the coupled cases after every macro step). "Through a wall" is past its first layer of
+particles (half a spacing behind its face). Where a case cannot hold the 3 % (the dam break's
+impact, the jet source's edges), its docstring says which bound it holds and why."""
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -24,7 +27,7 @@ T_IMPACT = 0.5  # [s]: the Martin & Moyce surge reaches the far wall (15 a) at 0
 SOURCE_EDGE_RHO_TOL = 0.12  # at the edges of a jet source region (see the jet test)
 RHO_TOL = 0.03  # weakly compressible: |rho / rho0 - 1| [-]
 DT_FLOOR = 0.25  # of the start's acoustic and viscous limit CFL min(h / c, h^2 / nu_max)
-SCENES = __import__("pathlib").Path(__file__).resolve().parents[1] / "scenes"
+SCENES = Path(__file__).resolve().parents[1] / "scenes"
 
 
 def dt_limit(s: Solver, mu_max: float = 0.0) -> float:
@@ -327,7 +330,7 @@ def test_stability_coupled_step_with_a_ship_velocity_jump():
     """The piston of tests/data/piston_tank.toml started impulsively at 0.15 of the scene's v_max:
     the water hammer compresses the water by dv / c (on top of the hydrostatic g H / c^2 at the
     bed), then calms; no particle passes the piston."""
-    d = read_toml(__import__("pathlib").Path(__file__).parent / "data" / "piston_tank.toml")
+    d = read_toml(Path(__file__).parent / "data" / "piston_tank.toml")
     solver = Solver(scene_from_dict(d, "piston"))
     jump = 0.15 * solver.v_max
     ship = JumpShip(jump, t_jump=0.05)
