@@ -16,6 +16,15 @@ def _emit_json(obj) -> None:
     print(json.dumps(obj, default=float))
 
 
+def _print_result(args, result: dict, describe) -> int:
+    """The command's figures: one JSON line with --json, else describe(result)."""
+    if args.json:
+        _emit_json(result)
+    else:
+        print(describe(result))
+    return 0
+
+
 def _times(text: str) -> list[float]:
     try:
         return [float(x) for x in text.split(",") if x.strip()]
@@ -33,23 +42,15 @@ def _is_coupled(path: Path) -> bool:
 
 
 def cmd_run_coupled(args) -> int:
-    import time
-
     from coupling.cosim import load_cosim, run_cosim
 
     cosim = load_cosim(args.scene)
     out = args.out or Path("runs") / args.scene.stem
-    t0 = time.perf_counter()
-    series = run_cosim(cosim, out=out, progress=not args.quiet)
-    summary = {"scene": str(args.scene), "components": sorted(cosim.components),
-               "macro_steps": int(series["time"].size - 1), "sim_time": float(series["time"][-1]),
-               "wall_s": time.perf_counter() - t0, "out": str(out)}
-    if args.json:
-        _emit_json(summary)
-    else:
-        print(f"coupled run of {', '.join(summary['components'])}: {summary['macro_steps']} macro steps "
-              f"to t = {summary['sim_time']:.4g} s in {summary['wall_s']:.1f} s; output in {out}")
-    return 0
+    run_cosim(cosim, out=out, progress=not args.quiet)
+    summary = json.loads((Path(out) / "run.json").read_text())  # written by run_cosim
+    return _print_result(args, summary, lambda r: (
+        f"coupled run of {', '.join(r['components'])}: {r['macro_steps']} macro steps "
+        f"to t = {r['sim_time']:.4g} s in {r['wall_s']:.1f} s; output in {out}"))
 
 
 def cmd_run(args) -> int:
@@ -63,13 +64,9 @@ def cmd_run(args) -> int:
         raise SceneError(f"{args.scene}: --steps = {args.steps}: must be >= 1")
     out = args.out or Path("runs") / scene.name
     summary = run_scene(scene, out, max_steps=args.steps, progress=not args.quiet)
-    if args.json:
-        _emit_json(summary)
-    else:
-        print(f"{summary['particles']} particles, {summary['steps']} steps to t = "
-              f"{summary['sim_time']:.4g} s in {summary['wall_s']:.1f} s "
-              f"({summary['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s); output in {out}")
-    return 0
+    return _print_result(args, summary, lambda r: (
+        f"{r['particles']} particles, {r['steps']} steps to t = {r['sim_time']:.4g} s in {r['wall_s']:.1f} s "
+        f"({r['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s); output in {out}"))
 
 
 def cmd_validate(args) -> int:
@@ -84,11 +81,7 @@ def cmd_validate(args) -> int:
         extra["waves"] = [args.wave]
     result = case.run(dx=args.dx, out=args.out or Path("runs") / "validate" / module,
                       progress=not args.quiet, **extra)
-    if args.json:
-        _emit_json(result)
-    else:
-        print(case.describe(result))
-    return 0
+    return _print_result(args, result, case.describe)
 
 
 def cmd_study(args) -> int:
@@ -105,11 +98,7 @@ def cmd_study(args) -> int:
             raise SceneError(f"study accuracy: --cases = {args.cases!r}: no case {', '.join(unknown)} "
                              f"(cases: {', '.join(case.CASES)})")
     result = case.run(out=args.out or Path("runs") / "study" / args.study, quick=args.quick, **extra)
-    if args.json:
-        _emit_json(result)
-    else:
-        print(case.describe(result))
-    return 0
+    return _print_result(args, result, case.describe)
 
 
 def cmd_bench(args) -> int:
@@ -125,22 +114,14 @@ def cmd_bench(args) -> int:
     except ValueError as e:
         print(f"kolk bench: error: {e}", file=sys.stderr)
         return 2
-    if args.json:
-        _emit_json(result)
-    else:
-        print(describe(result))
-    return 0
+    return _print_result(args, result, describe)
 
 
 def cmd_report(args) -> int:
     from coupling.report import describe, report
 
     result = report(args.run, times=args.times, vtk=args.vtk)
-    if args.json:
-        _emit_json(result)
-    else:
-        print(describe(result))
-    return 0
+    return _print_result(args, result, describe)
 
 
 def parser() -> argparse.ArgumentParser:
@@ -171,7 +152,8 @@ def parser() -> argparse.ArgumentParser:
                         "coupling steps), stability (each hard case with and "
                         "without its safeguard)")
     st.add_argument("study", choices=STUDIES)
-    st.add_argument("--quick", action="store_true", help="fewer steps: a first look in under a minute")
+    st.add_argument("--quick", action="store_true", help="coarser points and fewer steps: a first look "
+                    "(stability: 10 s, accuracy: about 5 minutes here)")
     st.add_argument("--out", type=Path, help="output folder (default runs/study/<study>)")
     st.add_argument("--cases", help="accuracy: only these cases, comma-separated (hydrostatic, dambreak, "
                     "couette, waves, ship, coupling)")

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sph_core.output import atomic_path_write
+from coupling.report.plotting import pyplot, save_figure  # noqa: F401  (the cases' plotting)
 
 
 def reference_dir() -> Path:
@@ -27,23 +27,6 @@ def read_csv(name: str) -> dict:
     rows = [[float(x) if x.strip() else np.nan for x in ln.split(",")] for ln in lines[1:]]
     data = np.array(rows)
     return {h: data[:, k] for k, h in enumerate(header)}
-
-
-def save_figure(fig, path: Path) -> Path:
-    import matplotlib.pyplot as plt
-
-    atomic_path_write(Path(path), lambda p: fig.savefig(p, dpi=120, format="png"))
-    plt.close(fig)
-    return Path(path)
-
-
-def pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
 
 
 class Stopwatch:

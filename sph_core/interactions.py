@@ -183,9 +183,10 @@ def momentum_pass(pos, mass, needs_acc, movable, keys, cell_start, nx, ny, nz, h
     A safety net against wall penetration: a fluid and a wall particle closer than r_wall
     repel by Monaghan's (1994) force d_wall [(r_wall / r)^4 - (r_wall / r)^2] r_ij / r^2 (per
     unit mass of the fluid particle; the wall particle takes the reaction), with r_wall / r
-    capped at 2 (uncapped, a particle driven deep in was shot out and the step blew up). With r_wall below
-    the spacing it never acts on fluid resting at or moving along a wall (its particles keep
-    half a spacing from the wall's face), only on a particle driven into the wall by an impact."""
+    capped at 2 (uncapped, a particle driven deep in was shot out and the step blew up).
+    With r_wall below the spacing it never acts on fluid resting at or moving along a wall
+    (its particles keep half a spacing from the wall's face), only on a particle driven into
+    the wall by an impact."""
     h2 = h * h
     rw2 = r_wall * r_wall
     for i in prange(pos.shape[0]):

@@ -25,45 +25,34 @@ import numpy as np
 from numba import njit, prange
 
 from sph_core.kernel import w
+from sph_core.neighbours import counting_sort
 
 THRESHOLD = 0.5  # volume fraction at the material's top [-]
 
 
 @njit(cache=True)
 def _column_bins(pos, select, up, lo, cell, nx, ny):
-    """Selected particles sorted by horizontal cell of edge `cell`: (order, start)."""
-    n_cells = nx * ny
-    key = np.empty(pos.shape[0], np.int64)
-    count = np.zeros(n_cells + 1, np.int64)
-    for i in range(pos.shape[0]):
-        key[i] = -1
-        if not select[i]:
-            continue
+    """Selected particles sorted by horizontal cell of edge `cell`: (order, start), the
+    particles of cell c being order[start[c]:start[c + 1]] (neighbours.counting_sort)."""
+    idx = np.nonzero(select)[0]
+    keys = np.empty(idx.size, np.int64)
+    for k in range(idx.size):
+        i = idx[k]
         cx = min(max(int((pos[i, 0] - lo[0]) / cell), 0), nx - 1)
-        cy = 0
-        if up == 2:
-            cy = min(max(int((pos[i, 1] - lo[1]) / cell), 0), ny - 1)
-        key[i] = cx + nx * cy
-        count[key[i] + 1] += 1
-    for c in range(n_cells):
-        count[c + 1] += count[c]
-    order = np.empty(count[n_cells], np.int64)
-    fill = count[:-1].copy()
-    for i in range(pos.shape[0]):
-        if key[i] >= 0:
-            order[fill[key[i]]] = i
-            fill[key[i]] += 1
-    return order, count
+        cy = min(max(int((pos[i, 1] - lo[1]) / cell), 0), ny - 1) if up == 2 else 0
+        keys[k] = cx + nx * cy
+    order = np.empty(idx.size, np.int64)
+    start = np.zeros(nx * ny + 1, np.int64)
+    counting_sort(keys, nx * ny, order, start)
+    return idx[order], start
 
 
 @njit(cache=True)
-def _level(pos, vol, points, p, up, order, start, lo, cell, nx, ny, h, sigma, dz, z_floor):
-    """The level above points[p], or nan where phi never reaches the threshold (or, with a
-    finite z_floor, does not reach it within 2 h above z_floor)."""
-    cx = min(max(int((points[p, 0] - lo[0]) / cell), 0), nx - 1)
-    cy = 0
-    if up == 2:
-        cy = min(max(int((points[p, 1] - lo[1]) / cell), 0), ny - 1)
+def _level(pos, vol, points, p, up, order, start, lo, nx, ny, h, sigma, dz, z_floor):
+    """The level above points[p] (columns binned in cells of edge h), or nan where phi never
+    reaches the threshold (or, with a finite z_floor, does not within 2 h above z_floor)."""
+    cx = min(max(int((points[p, 0] - lo[0]) / h), 0), nx - 1)
+    cy = min(max(int((points[p, 1] - lo[1]) / h), 0), ny - 1) if up == 2 else 0
     m = 0
     for jy in range(max(cy - 1, 0), min(cy + 2, ny)):
         for jx in range(max(cx - 1, 0), min(cx + 2, nx)):
@@ -142,15 +131,16 @@ def levels(pos, vol, select, points, h, sigma, dz, on_floor):
     ny = max(1, int((hi[1] - lo[1]) / h) + 1) if up == 2 else 1
     order, start = _column_bins(pos, select, up, lo, h, nx, ny)
     for p in prange(points.shape[0]):
-        out[p] = _level(pos, vol, points, p, up, order, start, lo, h, nx, ny, h, sigma, dz, z_floor)
+        out[p] = _level(pos, vol, points, p, up, order, start, lo, nx, ny, h, sigma, dz, z_floor)
     return out
 
 
 def level_points(pos, vol, select, points, dim: int, h: float, sigma: float, dz: float,
                  on_floor: bool = False) -> np.ndarray:
-    """levels() for particle arrays of a dim-D run (pos: (n, >= dim)) and horizontal points
-    (m, dim - 1) or one point, made contiguous arrays of the right types."""
+    """levels() for particle arrays of a dim-D run (pos: (n, >= dim); columns past dim are not
+    read) and horizontal points (m, dim - 1) or one point, as contiguous arrays (no copy of
+    arrays that already are)."""
     pts = np.asarray(points, dtype=np.float64).reshape(-1, dim - 1)
-    return levels(np.ascontiguousarray(pos[:, :dim], dtype=np.float64),
+    return levels(np.ascontiguousarray(pos, dtype=np.float64),
                   np.ascontiguousarray(vol, dtype=np.float64), np.ascontiguousarray(select, dtype=np.bool_),
                   np.ascontiguousarray(pts), float(h), float(sigma), float(dz), bool(on_floor))

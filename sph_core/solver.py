@@ -26,11 +26,11 @@ from sph_core.sources import impose_jets
 from sph_core.walls import place_walls, rotation_increment
 
 EMPTY2 = np.zeros((0, 3))
-# solver arrays that save_state keeps besides the particles'
 # per-particle arrays of SOLVER_STATE (the others are per wall group or per cell)
 PARTICLE_STATE = ("keys", "acc", "drho", "strain", "conc", "mu_eff")
 # per-particle work arrays recomputed before each use (not state; resized with the particle set)
 WORK = ("order", "p", "p_rho2", "xsph_dv", "tau_rho2", "vel_visc")
+# solver arrays that save_state keeps besides the particles'
 SOLVER_STATE = ("keys", "cell_start", "acc", "drho", "strain", "conc", "mu_eff", "disp", "rot",
                 "group_velocity", "group_omega", "moving", "source_speed")
 

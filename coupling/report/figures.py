@@ -8,29 +8,11 @@ from pathlib import Path
 import numpy as np
 
 from coupling.report.bed import BedSeries
-from sph_core.output import atomic_path_write
-
-DPI = 110
-
-
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def _save(fig, path: Path) -> Path:
-    atomic_path_write(path, lambda p: fig.savefig(p, dpi=DPI, format="png"))
-    _pyplot().close(fig)
-    return path
-
+from coupling.report.plotting import pyplot, save_figure
 
 def scour_probes(path: Path, t: np.ndarray, probes: dict[str, np.ndarray], points: dict[str, list]) -> Path:
     """Scour depth [m] against time, one line per probe (name: series)."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(8, 4))
     for name, v in probes.items():
         where = ", ".join(f"{c:g}" for c in points.get(name, []))
@@ -41,7 +23,7 @@ def scour_probes(path: Path, t: np.ndarray, probes: dict[str, np.ndarray], point
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def _profile(b: BedSeries) -> tuple[np.ndarray, np.ndarray]:
@@ -52,7 +34,7 @@ def _profile(b: BedSeries) -> tuple[np.ndarray, np.ndarray]:
 
 
 def bed_profiles(path: Path, b: BedSeries) -> Path:
-    plt = _pyplot()
+    plt = pyplot()
     x, level = _profile(b)
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True, height_ratios=(2, 1))
     for k in range(1, len(b.times) - 1):
@@ -70,11 +52,11 @@ def bed_profiles(path: Path, b: BedSeries) -> Path:
     for ax in (top, bottom):
         ax.grid(alpha=0.3)
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def bed_map(path: Path, b: BedSeries) -> Path:
-    plt = _pyplot()
+    plt = pyplot()
     scour = b.scour
     lim = np.nanmax(np.abs(scour)) or 1.0
     fig, ax = plt.subplots(figsize=(9, 4.5))
@@ -91,4 +73,4 @@ def bed_map(path: Path, b: BedSeries) -> Path:
     fig.colorbar(m, ax=ax, label="scour [m] (+ eroded, - deposited)")
     ax.set_xlabel("x [m]")
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure(fig, path)

@@ -10,7 +10,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from sph_core.output import atomic_path_write
+from coupling.report.plotting import pyplot, save_figure
 from sph_core.schema import SceneError
 
 MAX_PANELS = 16  # signals plotted; the summary has them all
@@ -46,11 +46,7 @@ def summary(data: dict, units: dict) -> dict:
 
 def series_figure(path: Path, data: dict, stats: dict) -> Path:
     """One panel per signal (the first MAX_PANELS) against time."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     names = list(stats)[:MAX_PANELS]
     t = data["time"]
     fig, axes = plt.subplots(max(1, len(names)), 1, figsize=(8, 1.9 * max(1, len(names)) + 0.5), sharex=True,
@@ -61,9 +57,7 @@ def series_figure(path: Path, data: dict, stats: dict) -> Path:
         ax.set_title(name, fontsize=8)
     axes[-1, 0].set_xlabel("t [s]")
     fig.tight_layout()
-    atomic_path_write(path, lambda p: fig.savefig(p, dpi=110, format="png"))
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def describe_series(r: dict) -> str:
