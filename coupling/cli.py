@@ -102,19 +102,28 @@ def cmd_study(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from sph_core.bench import bench, describe, shares
+    from sph_core import bench as b
 
     try:
+        if args.suite:
+            from sph_core.bench_suite import describe_suite, suite
+
+            return _print_result(args, suite(quick=args.quick), describe_suite)
+        if args.profile:
+            from sph_core.profile import describe_profile, profile_steps
+
+            solver = b.warmed_solver(args.case, args.particles, args.off, args.threads)
+            return _print_result(args, profile_steps(solver, args.steps or 100), describe_profile)
         if args.shares:
-            result = shares(particles=args.particles, threads=args.threads, case=args.case,
-                            steps=args.steps or 200)
+            result = b.shares(particles=args.particles, threads=args.threads, case=args.case,
+                              steps=args.steps or 200)
         else:
-            result = bench(particles=args.particles, off=args.off, threads=args.threads,
-                           sim_time=args.sim_time, case=args.case, steps=args.steps)
+            result = b.bench(particles=args.particles, off=args.off, threads=args.threads,
+                             sim_time=args.sim_time, case=args.case, steps=args.steps)
     except ValueError as e:
         print(f"kolk bench: error: {e}", file=sys.stderr)
         return 2
-    return _print_result(args, result, describe)
+    return _print_result(args, result, b.describe)
 
 
 def cmd_report(args) -> int:
@@ -160,18 +169,25 @@ def parser() -> argparse.ArgumentParser:
     st.add_argument("--json", action="store_true")
     st.set_defaults(handler=cmd_study)
 
-    b = sub.add_parser("bench", help="particle-steps per second of a 2D dam break or erosional dam break")
-    b.add_argument("--case", choices=("dambreak", "louvain"), default="dambreak",
-                   help="dambreak: water (gravity, viscosity, xsph); louvain: water on a soil bed, "
+    b = sub.add_parser("bench", help="particle-steps per second of a dam break (2D or 3D) or erosional dam break, "
+                       "a profile of a step, or the whole benchmark suite")
+    b.add_argument("--case", choices=("dambreak", "dambreak3d", "louvain"), default="dambreak",
+                   help="dambreak, dambreak3d: water (gravity, viscosity, xsph); louvain: water on a soil bed, "
                         "adding turbulence, soil, suspension")
     b.add_argument("--particles", type=int, default=20000, help="approximate particle count")
     b.add_argument("--off", default="", help="comma-separated effects to switch off, e.g. xsph,suspension")
     b.add_argument("--shares", action="store_true", help="time the case with each effect off in turn: "
                    "the share of the step each effect costs (medians of 3 runs)")
+    b.add_argument("--profile", action="store_true", help="where a step's time goes, pass by pass, against a "
+                   "bare neighbour pass (default 100 steps)")
+    b.add_argument("--suite", action="store_true", help="the benchmark suite: 2D dam break on 2 and 1 threads, "
+                   "3D dam break, Louvain, size sweeps to 1M particles in 2D and 3D, start-up (about 15 min)")
+    b.add_argument("--quick", action="store_true", help="with --suite: one run a row, sweeps to 100k (3 min)")
     b.add_argument("--threads", type=int, help="numba threads (default: all cores)")
     b.add_argument("--sim-time", type=float, help="simulated time stepped after warm-up [s] "
                    "(default 0.02 s for dambreak)")
-    b.add_argument("--steps", type=int, help="steps after warm-up instead (default 200 for louvain and --shares)")
+    b.add_argument("--steps", type=int, help="steps after warm-up instead (default 200 for louvain and --shares, "
+                   "50 for dambreak3d)")
     b.add_argument("--json", action="store_true")
     b.set_defaults(handler=cmd_bench)
 

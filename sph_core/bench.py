@@ -1,6 +1,8 @@
-"""`kolk bench`: particle-steps per second of a 2D dam break (seed sec. 3.1 geometry) or of
-the Louvain erosional dam break (sec. 3.4, water on a soil bed, all soil effects), refined to
-the requested particle count, with any effect switched off; `shares` times each effect."""
+"""`kolk bench`: particle-steps per second of a 2D dam break (seed sec. 3.1 geometry), a 3D
+dam break or the Louvain erosional dam break (sec. 3.4, water on a soil bed, all soil effects),
+refined to the requested particle count, with any effect switched off; `shares` times each
+effect. Run as `python -m sph_core.bench '{json kwargs}'` it prints one bench() as JSON (the
+suite runs each point in its own process, so memory and compile time are the point's own)."""
 from __future__ import annotations
 
 import math
@@ -8,24 +10,38 @@ import time
 
 import numba
 
-from sph_core.cases import A, LOUVAIN_BED, LOUVAIN_EFFECTS, LOUVAIN_WATER, dambreak_dict, louvain_dict
+from sph_core.cases import (A, LOUVAIN_BED, LOUVAIN_EFFECTS, LOUVAIN_WATER, dambreak3d_dict, dambreak_dict,
+                            louvain_dict)
 from sph_core.runlog import peak_rss_bytes
-from sph_core.scene import NEEDS, scene_from_dict
+from sph_core.scene import NEEDS, WALL_LAYERS, scene_from_dict
 from sph_core.solver import Solver
 
-CASES = ("dambreak", "louvain")
-EFFECTS = {"dambreak": ("gravity", "viscosity", "xsph"), "louvain": LOUVAIN_EFFECTS}
+CASES = ("dambreak", "dambreak3d", "louvain")
+WATER = ("gravity", "viscosity", "xsph")
+EFFECTS = {"dambreak": WATER, "dambreak3d": WATER, "louvain": LOUVAIN_EFFECTS}
+NAMES = {"dambreak": "2D dam break", "dambreak3d": "3D dam break", "louvain": "2D Louvain erosional dam break"}
+
+
+def _extent(case: str) -> tuple[int, float, float]:
+    """(dimension, fluid volume [m^dim], wall area [m^(dim-1)]) of a case."""
+    if case == "dambreak":
+        return 2, 2 * A * A, 21 * A
+    if case == "dambreak3d":  # floor 6a x 2a, sides 2 x 6a x 2.5a, ends 2 x 2a x 2.5a
+        return 3, 8 * A ** 3, 52 * A * A
+    (lw, hw), (ls, hs) = LOUVAIN_WATER, LOUVAIN_BED
+    return 2, lw * hw + ls * hs, ls + 2 * 2.5 * (hs + hw)
 
 
 def _spacing(case: str, particles: int) -> float:
-    """dx giving about `particles` particles: fluid area / dx^2 plus walls 3 dx thick."""
-    if case == "dambreak":
-        area, wall_length = 2 * A * A, 21 * A
-    else:
-        (lw, hw), (ls, hs) = LOUVAIN_WATER, LOUVAIN_BED
-        area, wall_length = lw * hw + ls * hs, ls + 2 * 2.5 * (hs + hw)
-    a, b, c = float(particles), -3 * wall_length, -area
-    return (-b + math.sqrt(b * b - 4 * a * c)) / (2 * a)
+    """dx giving about `particles` particles: fluid volume / dx^dim plus walls WALL_LAYERS
+    thick, solved by bisection (the count falls monotonically with dx)."""
+    dim, volume, area = _extent(case)
+    lo, hi = 1e-7, 1.0
+    for _ in range(100):
+        dx = math.sqrt(lo * hi)
+        count = volume / dx ** dim + WALL_LAYERS * area / dx ** (dim - 1)
+        lo, hi = (dx, hi) if count > particles else (lo, dx)
+    return math.sqrt(lo * hi)
 
 
 def effects_without(case: str, off: str) -> list[str]:
@@ -39,27 +55,35 @@ def effects_without(case: str, off: str) -> list[str]:
 
 
 def _solver(case: str, dx: float, effects: list[str]) -> Solver:
-    if case == "dambreak":
-        return Solver(scene_from_dict(dambreak_dict(dx, {e: {} for e in effects})))
-    return Solver(scene_from_dict(louvain_dict(dx, effects)))
+    if case == "louvain":
+        return Solver(scene_from_dict(louvain_dict(dx, effects)))
+    build = dambreak_dict if case == "dambreak" else dambreak3d_dict
+    return Solver(scene_from_dict(build(dx, {e: {} for e in effects})))
 
 
-def bench(particles: int = 20000, off: str = "", threads: int | None = None, sim_time: float | None = None,
-          warmup_steps: int = 5, case: str = "dambreak", steps: int | None = None) -> dict:
-    """Step for sim_time (default 0.02 s for the dam break) or a fixed number of steps (the
-    default for the Louvain case, whose viscous time step is about 1e-5 s)."""
+def warmed_solver(case: str, particles: int, off: str = "", threads: int | None = None,
+                  warmup_steps: int = 5) -> Solver:
+    """A solver of `case` at about `particles` particles, its kernels compiled by warm-up steps."""
     if case not in CASES:
         raise ValueError(f"unknown bench case {case!r} (known: {', '.join(CASES)})")
     if threads is not None:
         numba.set_num_threads(threads)
-    effects = effects_without(case, off)
-    if sim_time is None and steps is None:
-        sim_time, steps = (0.02, None) if case == "dambreak" else (None, 200)
-    dx = _spacing(case, particles)
-    t0 = time.perf_counter()
-    solver = _solver(case, dx, effects)
+    solver = _solver(case, _spacing(case, particles), effects_without(case, off))
     for _ in range(warmup_steps):
         solver.step()
+    return solver
+
+
+def bench(particles: int = 20000, off: str = "", threads: int | None = None, sim_time: float | None = None,
+          warmup_steps: int = 5, case: str = "dambreak", steps: int | None = None) -> dict:
+    """Step for sim_time (default 0.02 s for the 2D dam break) or a fixed number of steps (the
+    default for the Louvain case, whose viscous time step is about 1e-5 s, and for the 3D dam
+    break). baseline_rss_bytes: the process's peak memory before the solver is built."""
+    if sim_time is None and steps is None:
+        sim_time, steps = (0.02, None) if case == "dambreak" else (None, 200 if case == "louvain" else 50)
+    baseline = peak_rss_bytes()
+    t0 = time.perf_counter()
+    solver = warmed_solver(case, particles, off, threads, warmup_steps)
     compile_s = time.perf_counter() - t0
     steps0, t_sim0 = solver.steps, solver.t
     t1 = time.perf_counter()
@@ -71,11 +95,11 @@ def bench(particles: int = 20000, off: str = "", threads: int | None = None, sim
     wall = time.perf_counter() - t1
     n = solver.particles.n
     taken = solver.steps - steps0
-    return {"case": case, "dx": dx, "particles": n, "effects": sorted(effects),
+    return {"case": case, "dx": solver.scene.dx, "particles": n, "effects": sorted(solver.scene.effects),
             "steps": taken, "sim_time": solver.t - t_sim0, "wall_s": wall, "compile_s": compile_s,
             "step_ms": 1e3 * wall / taken, "particle_steps_per_s": n * taken / wall,
             "threads": numba.get_num_threads(), "threading_layer": numba.threading_layer(),
-            "peak_rss_bytes": peak_rss_bytes()}
+            "peak_rss_bytes": peak_rss_bytes(), "baseline_rss_bytes": baseline}
 
 
 def shares(particles: int = 20000, threads: int | None = None, case: str = "louvain", steps: int = 200,
@@ -99,7 +123,7 @@ def shares(particles: int = 20000, threads: int | None = None, case: str = "louv
 
 
 def describe(r: dict) -> str:
-    what = {"dambreak": "2D dam break", "louvain": "2D Louvain erosional dam break"}[r["case"]]
+    what = NAMES[r["case"]]
     if "shares" in r:
         lines = [f"{what}, {r['particles']} particles, {r['threads']} thread(s): {r['step_ms']:.2f} ms a step "
                  f"with {', '.join(r['effects'])} (median of {r['repeats']} x {r['steps']} steps)"]
@@ -111,3 +135,10 @@ def describe(r: dict) -> str:
             f"{r['steps']} steps in {r['wall_s']:.2f} s on {r['threads']} thread(s) = "
             f"{r['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s "
             f"(build + compile + warm-up {r['compile_s']:.1f} s)")
+
+
+if __name__ == "__main__":
+    import json
+    import sys
+
+    print(json.dumps(bench(**json.loads(sys.argv[1]))))

@@ -27,6 +27,23 @@ def dambreak_dict(dx: float, effects: dict, end_time: float = 1.0) -> dict:
     }
 
 
+def dambreak3d_dict(dx: float, effects: dict, end_time: float = 1.0) -> dict:
+    """A 3D dam break for benchmarks: a 2a x 2a x 2a column in the corner of a 6a x 2a tank
+    (walls 2.5a high), hydrostatic start."""
+    return {
+        "scene": {"name": "dambreak_3d", "dim": 3, "dx": dx, "end_time": end_time},
+        "domain": {"min": [-4 * dx] * 3, "max": [6 * A + 4 * dx, 2 * A + 4 * dx, 3 * A]},
+        "materials": [{"name": "water", "rho0": 1000.0, "viscosity": 1.0e-3}],
+        "blocks": [
+            {"name": "column", "kind": "box", "material": "water", "min": [0.0] * 3, "max": [2 * A] * 3},
+            {"name": "tank", "kind": "tank", "material": "water", "wall": "tank",
+             "min": [0.0] * 3, "max": [6 * A, 2 * A, 2.5 * A]},
+        ],
+        "initial": {"hydrostatic_level": 2 * A},
+        "effects": effects,
+    }
+
+
 LOUVAIN_EFFECTS = ("gravity", "viscosity", "xsph", "turbulence", "soil", "suspension")
 
 

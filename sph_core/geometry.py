@@ -28,7 +28,8 @@ def box(lower, upper, dx: float) -> np.ndarray:
 
 def tank(lower, upper, dx: float, layers: int, open_top: bool = True) -> np.ndarray:
     """Walls `layers` particles thick around the inner box [lower, upper]: floor and
-    sides (and lid unless open_top). The lattice continues the inner box's lattice."""
+    sides (and lid unless open_top). The lattice continues the inner box's lattice.
+    Built slice by slice along x, so a large 3D tank never holds its interior's points."""
     dim = len(lower)
     lo = np.asarray(lower, float)
     hi = np.asarray(upper, float)
@@ -36,9 +37,14 @@ def tank(lower, upper, dx: float, layers: int, open_top: bool = True) -> np.ndar
     outer_hi = hi + layers * dx
     if open_top:
         outer_hi[dim - 1] = hi[dim - 1]
-    p = box(outer_lo, outer_hi, dx)[:, :dim]
-    inside = np.all((p > lo) & (p < hi), axis=1)
-    return _pad3(p[~inside])
+    axes = [_axis_points(a, b, dx) for a, b in zip(outer_lo, outer_hi)]
+    rest = np.stack([m.ravel() for m in np.meshgrid(*axes[1:], indexing="ij")], axis=1)
+    rest_inside = np.all((rest > lo[1:]) & (rest < hi[1:]), axis=1)
+    slices = []
+    for x in axes[0]:
+        sel = rest if not lo[0] < x < hi[0] else rest[~rest_inside]
+        slices.append(np.column_stack([np.full(len(sel), x), sel]))
+    return _pad3(np.concatenate(slices))
 
 
 def inside_polygon(points: np.ndarray, vertices: np.ndarray) -> np.ndarray:

@@ -1,8 +1,9 @@
 """Particle interaction passes of one step (seed sec. 2.1-2.3).
 
-Each pass sweeps every particle's neighbour cells (gather form: particle i sums
-its own rates, so threads never write to the same particle). A disabled effect
-arrives as None and its branch is pruned at compile time.
+Each pass reads every particle's neighbour list (neighbours.fill_pairs: the particles
+within h, itself excluded), in gather form: particle i sums its own rates, so threads
+never write to the same particle. A disabled effect arrives as None and its branch is
+pruned at compile time; so are the z terms in 2D (three_d is None there).
 
 Pair names: r_ij = x_i - x_j, v_ij = v_i - v_j, dw_ij = grad_i W_ij.
 Tensors are stored as 6 components: xx, yy, zz, xy, xz, yz.
@@ -13,7 +14,6 @@ from typing import NamedTuple
 from numba import njit, prange
 
 from sph_core.kernel import dw_dr, w
-from sph_core.neighbours import n_rows, row_range
 from sph_core.physics.eos.tait import density, pressure
 from sph_core.physics.soil.mohr_coulomb import soil_viscosity
 from sph_core.physics.suspension.chezy import blend, chezy_viscosity
@@ -30,17 +30,22 @@ class FluidWalls(NamedTuple):
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
-def rates_pass(pos, vel, vel_visc, rho, mass, movable, mat, keys, cell_start, nx, ny, nz, h,
-               sigma, xsph, visc, susp, diff, drho, xsph_dv, strain, conc):
+def rates_pass(pos, vel, vel_visc, rho, mass, movable, mat, pair_start, pair_count, pairs, three_d,
+               h, sigma, xsph, visc, susp, diff, walls_from_fluid, drho, xsph_dv, strain, conc):
     """Continuity (eq. 2) with, when on, density diffusion (physics/density_diffusion),
     the XSPH velocity correction (eq. 13, Monaghan's sign),
     the strain rate eps of eq. 7 (only when viscous stress is on), the latter from
     vel_visc: the velocity, or at wall particles its no-slip extrapolation, and (only
     with the suspension model) the soil concentration of eq. 16, Shepard-interpolated
-    over the movable particles, i itself included: c_i = sum_soil V_j W_ij / sum V_j W_ij."""
-    h2 = h * h
+    over the movable particles, i itself included: c_i = sum_soil V_j W_ij / sum V_j W_ij.
+    With walls_from_fluid (generalised walls without the suspension model) wall particles
+    are skipped: their density comes from wall_pressure_pass, their strain from
+    wall_strain_pass, and XSPH does not move them."""
     w0 = w(0.0, h, sigma)
     for i in prange(pos.shape[0]):
+        if walls_from_fluid and not movable[i]:
+            drho[i] = 0.0
+            continue
         xi, yi, zi = pos[i, 0], pos[i, 1], pos[i, 2]
         ui, vi, wi = vel[i, 0], vel[i, 1], vel[i, 2]
         if visc is not None:
@@ -55,53 +60,59 @@ def rates_pass(pos, vel, vel_visc, rho, mass, movable, mat, keys, cell_start, nx
                 c_all = mass[i] / rho[i] * w0
                 if susp.is_soil[mat[i]]:
                     c_soil = c_all
-        for k in range(n_rows(nz)):
-            lo, hi = row_range(keys[i], k, nx, ny, nz, cell_start)
-            for j in range(lo, hi):
-                rx = xi - pos[j, 0]
-                ry = yi - pos[j, 1]
+        for slot in range(pair_start[i], pair_start[i] + pair_count[i]):
+            j = pairs[slot]
+            rx = xi - pos[j, 0]
+            ry = yi - pos[j, 1]
+            r2 = rx * rx + ry * ry
+            if three_d is not None:
                 rz = zi - pos[j, 2]
-                r2 = rx * rx + ry * ry + rz * rz
-                if r2 >= h2 or j == i:
-                    continue
-                r = math.sqrt(r2)
-                f = dw_dr(r, h, sigma) / r
-                dwx, dwy, dwz = f * rx, f * ry, f * rz
-                # v_ji = v_j - v_i = -v_ij
-                du = vel[j, 0] - ui
-                dv = vel[j, 1] - vi
+                r2 += rz * rz
+            r = math.sqrt(r2)
+            f = dw_dr(r, h, sigma) / r
+            dwx, dwy = f * rx, f * ry
+            # v_ji = v_j - v_i = -v_ij
+            du = vel[j, 0] - ui
+            dv = vel[j, 1] - vi
+            mj = mass[j]
+            d -= mj * (du * dwx + dv * dwy)
+            if three_d is not None:
+                dwz = f * rz
                 dq = vel[j, 2] - wi
-                mj = mass[j]
-                d -= mj * (du * dwx + dv * dwy + dq * dwz)
-                if diff is not None:
-                    if movable[i] and movable[j] and mat[j] == mat[i]:
-                        rho_h = -diff.rho0_c2[mat[i]] * (diff.gx * rx + diff.gy * ry + diff.gz * rz)
-                        dd -= (rho[j] - rho[i] - rho_h) * f * mj / rho[j]
-                if xsph is not None:
-                    c = mj / rho[j] * w(r, h, sigma)
-                    sx += c * du
-                    sy += c * dv
+                d -= mj * dq * dwz
+            if diff is not None:
+                if movable[i] and movable[j] and mat[j] == mat[i]:
+                    rho_h = -diff.rho0_c2[mat[i]] * (diff.gx * rx + diff.gy * ry)
+                    if three_d is not None:
+                        rho_h -= diff.rho0_c2[mat[i]] * diff.gz * rz
+                    dd -= (rho[j] - rho[i] - rho_h) * f * mj / rho[j]
+            if xsph is not None:
+                c = mj / rho[j] * w(r, h, sigma)
+                sx += c * du
+                sy += c * dv
+                if three_d is not None:
                     sz += c * dq
-                if visc is not None:
-                    # G^{ab} = sum m_j (v_j^b - v_i^b) dW/dx^a
-                    du = vel_visc[j, 0] - ai
-                    dv = vel_visc[j, 1] - bi
+            if visc is not None:
+                # G^{ab} = sum m_j (v_j^b - v_i^b) dW/dx^a
+                du = vel_visc[j, 0] - ai
+                dv = vel_visc[j, 1] - bi
+                gxx += mj * du * dwx
+                gxy += mj * dv * dwx
+                gyx += mj * du * dwy
+                gyy += mj * dv * dwy
+                if three_d is not None:
                     dq = vel_visc[j, 2] - ci
-                    gxx += mj * du * dwx
-                    gxy += mj * dv * dwx
                     gxz += mj * dq * dwx
-                    gyx += mj * du * dwy
-                    gyy += mj * dv * dwy
                     gyz += mj * dq * dwy
                     gzx += mj * du * dwz
                     gzy += mj * dv * dwz
                     gzz += mj * dq * dwz
-                if susp is not None:
-                    if movable[j]:
-                        vw = mj / rho[j] * w(r, h, sigma)
-                        c_all += vw
-                        if susp.is_soil[mat[j]]:
-                            c_soil += vw
+            if susp is not None:
+                if movable[j]:
+                    vw = mj / rho[j] * w(r, h, sigma)
+                    c_all += vw
+                    if susp.is_soil[mat[j]]:
+                        c_soil += vw
         drho[i] = d
         if diff is not None:
             drho[i] += diff.coef * dd
@@ -173,7 +184,7 @@ def stress_pass(rho, vel, mat, eos, visc, turb, soil, susp, strain, conc, p, p_r
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
-def momentum_pass(pos, mass, needs_acc, movable, keys, cell_start, nx, ny, nz, h, sigma,
+def momentum_pass(pos, mass, needs_acc, movable, pair_start, pair_count, pairs, three_d, h, sigma,
                   visc, gravity, p_rho2, tau_rho2, acc, r_wall, d_wall):
     """Momentum, eq. 3 with sigma = -p I + tau (eq. 4):
     dv_i/dt = sum_j m_j (sigma_i / rho_i^2 + sigma_j / rho_j^2) . grad_i W_ij + f_i / rho_i.
@@ -187,7 +198,6 @@ def momentum_pass(pos, mass, needs_acc, movable, keys, cell_start, nx, ny, nz, h
     With r_wall below the spacing it never acts on fluid resting at or moving along a wall
     (its particles keep half a spacing from the wall's face), only on a particle driven into
     the wall by an impact."""
-    h2 = h * h
     rw2 = r_wall * r_wall
     for i in prange(pos.shape[0]):
         if not needs_acc[i]:
@@ -197,39 +207,46 @@ def momentum_pass(pos, mass, needs_acc, movable, keys, cell_start, nx, ny, nz, h
         pi = p_rho2[i]
         wall_i = not movable[i]
         ax = ay = az = 0.0
-        for k in range(n_rows(nz)):
-            lo, hi = row_range(keys[i], k, nx, ny, nz, cell_start)
-            for j in range(lo, hi):
-                rx = xi - pos[j, 0]
-                ry = yi - pos[j, 1]
+        for slot in range(pair_start[i], pair_start[i] + pair_count[i]):
+            j = pairs[slot]
+            rx = xi - pos[j, 0]
+            ry = yi - pos[j, 1]
+            r2 = rx * rx + ry * ry
+            if three_d is not None:
                 rz = zi - pos[j, 2]
-                r2 = rx * rx + ry * ry + rz * rz
-                if r2 >= h2 or j == i or (wall_i and not movable[j]):
-                    continue
-                r = math.sqrt(r2)
-                if r2 < rw2 and movable[i] != movable[j]:
-                    q2 = min(rw2 / r2, 4.0)  # capped at r = r_wall / 2: the force stays finite
-                    rep = d_wall * (q2 * q2 - q2) / r2
-                    if wall_i:
-                        rep *= mass[j] / mass[i]
-                    ax += rep * rx
-                    ay += rep * ry
+                r2 += rz * rz
+            if wall_i and not movable[j]:
+                continue
+            r = math.sqrt(r2)
+            if r2 < rw2 and movable[i] != movable[j]:
+                q2 = min(rw2 / r2, 4.0)  # capped at r = r_wall / 2: the force stays finite
+                rep = d_wall * (q2 * q2 - q2) / r2
+                if wall_i:
+                    rep *= mass[j] / mass[i]
+                ax += rep * rx
+                ay += rep * ry
+                if three_d is not None:
                     az += rep * rz
-                f = mass[j] * dw_dr(r, h, sigma) / r
-                dwx, dwy, dwz = f * rx, f * ry, f * rz
-                pp = pi + p_rho2[j]
-                ax -= pp * dwx
-                ay -= pp * dwy
+            f = mass[j] * dw_dr(r, h, sigma) / r
+            dwx, dwy = f * rx, f * ry
+            pp = pi + p_rho2[j]
+            ax -= pp * dwx
+            ay -= pp * dwy
+            if visc is not None:
+                txx = tau_rho2[i, 0] + tau_rho2[j, 0]
+                tyy = tau_rho2[i, 1] + tau_rho2[j, 1]
+                txy = tau_rho2[i, 3] + tau_rho2[j, 3]
+                ax += txx * dwx + txy * dwy
+                ay += txy * dwx + tyy * dwy
+            if three_d is not None:
+                dwz = f * rz
                 az -= pp * dwz
                 if visc is not None:
-                    txx = tau_rho2[i, 0] + tau_rho2[j, 0]
-                    tyy = tau_rho2[i, 1] + tau_rho2[j, 1]
                     tzz = tau_rho2[i, 2] + tau_rho2[j, 2]
-                    txy = tau_rho2[i, 3] + tau_rho2[j, 3]
                     txz = tau_rho2[i, 4] + tau_rho2[j, 4]
                     tyz = tau_rho2[i, 5] + tau_rho2[j, 5]
-                    ax += txx * dwx + txy * dwy + txz * dwz
-                    ay += txy * dwx + tyy * dwy + tyz * dwz
+                    ax += txz * dwz
+                    ay += tyz * dwz
                     az += txz * dwx + tyz * dwy + tzz * dwz
         if gravity is not None and movable[i]:
             ax += gravity.gx
@@ -241,13 +258,12 @@ def momentum_pass(pos, mass, needs_acc, movable, keys, cell_start, nx, ny, nz, h
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
-def no_slip_pass(pos, vel, rho, mass, group, keys, cell_start, nx, ny, nz, h, sigma,
+def no_slip_pass(pos, vel, rho, mass, group, pair_start, pair_count, pairs, h, sigma,
                  g_velocity, g_omega, g_pivot, vel_visc):
     """Velocities the strain rate sees: a fluid particle's own; at a wall particle
     the fluid's velocity relative to the wall, mirrored: v_w(x_i) - (v_f - v_w(x_f)),
     with v_f and x_f Shepard-interpolated from the fluid around it and v_w the wall
     group's rigid velocity field (Adami, Hu & Adams 2012, extended to rotating walls)."""
-    h2 = h * h
     for i in prange(pos.shape[0]):
         g = group[i]
         if g < 0:
@@ -255,25 +271,22 @@ def no_slip_pass(pos, vel, rho, mass, group, keys, cell_start, nx, ny, nz, h, si
                 vel_visc[i, c] = vel[i, c]
             continue
         su = sv = sw = sx = sy = sz = sden = 0.0
-        for k in range(n_rows(nz)):
-            lo, hi = row_range(keys[i], k, nx, ny, nz, cell_start)
-            for j in range(lo, hi):
-                if group[j] >= 0:
-                    continue
-                rx = pos[i, 0] - pos[j, 0]
-                ry = pos[i, 1] - pos[j, 1]
-                rz = pos[i, 2] - pos[j, 2]
-                r2 = rx * rx + ry * ry + rz * rz
-                if r2 >= h2:
-                    continue
-                wv = w(math.sqrt(r2), h, sigma) * mass[j] / rho[j]
-                su += wv * vel[j, 0]
-                sv += wv * vel[j, 1]
-                sw += wv * vel[j, 2]
-                sx += wv * pos[j, 0]
-                sy += wv * pos[j, 1]
-                sz += wv * pos[j, 2]
-                sden += wv
+        for slot in range(pair_start[i], pair_start[i] + pair_count[i]):
+            j = pairs[slot]
+            if group[j] >= 0:
+                continue
+            rx = pos[i, 0] - pos[j, 0]
+            ry = pos[i, 1] - pos[j, 1]
+            rz = pos[i, 2] - pos[j, 2]
+            r2 = rx * rx + ry * ry + rz * rz
+            wv = w(math.sqrt(r2), h, sigma) * mass[j] / rho[j]
+            su += wv * vel[j, 0]
+            sv += wv * vel[j, 1]
+            sw += wv * vel[j, 2]
+            sx += wv * pos[j, 0]
+            sy += wv * pos[j, 1]
+            sz += wv * pos[j, 2]
+            sden += wv
         if sden == 0.0:
             for c in range(3):
                 vel_visc[i, c] = vel[i, c]
@@ -292,36 +305,32 @@ def no_slip_pass(pos, vel, rho, mass, group, keys, cell_start, nx, ny, nz, h, si
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
-def wall_strain_pass(pos, mass, rho, group, keys, cell_start, nx, ny, nz, h, sigma, strain):
+def wall_strain_pass(pos, mass, rho, group, pair_start, pair_count, pairs, h, sigma, strain):
     """Strain rate of wall particles as the Shepard-interpolated strain of the fluid
     around them (zero where no fluid is within h). A wall particle's own eq. 7 sum
     sees a truncated support at the wall's far side and reports a spurious shear even
     in rigid motion; with the fluid's strain the wall passes on the fluid's traction."""
-    h2 = h * h
     for i in prange(pos.shape[0]):
         if group[i] < 0:
             continue
         acc0 = acc1 = acc2 = acc3 = acc4 = acc5 = 0.0
         den = 0.0
-        for k in range(n_rows(nz)):
-            lo, hi = row_range(keys[i], k, nx, ny, nz, cell_start)
-            for j in range(lo, hi):
-                if group[j] >= 0:
-                    continue
-                rx = pos[i, 0] - pos[j, 0]
-                ry = pos[i, 1] - pos[j, 1]
-                rz = pos[i, 2] - pos[j, 2]
-                r2 = rx * rx + ry * ry + rz * rz
-                if r2 >= h2:
-                    continue
-                wv = w(math.sqrt(r2), h, sigma) * mass[j] / rho[j]
-                acc0 += wv * strain[j, 0]
-                acc1 += wv * strain[j, 1]
-                acc2 += wv * strain[j, 2]
-                acc3 += wv * strain[j, 3]
-                acc4 += wv * strain[j, 4]
-                acc5 += wv * strain[j, 5]
-                den += wv
+        for slot in range(pair_start[i], pair_start[i] + pair_count[i]):
+            j = pairs[slot]
+            if group[j] >= 0:
+                continue
+            rx = pos[i, 0] - pos[j, 0]
+            ry = pos[i, 1] - pos[j, 1]
+            rz = pos[i, 2] - pos[j, 2]
+            r2 = rx * rx + ry * ry + rz * rz
+            wv = w(math.sqrt(r2), h, sigma) * mass[j] / rho[j]
+            acc0 += wv * strain[j, 0]
+            acc1 += wv * strain[j, 1]
+            acc2 += wv * strain[j, 2]
+            acc3 += wv * strain[j, 3]
+            acc4 += wv * strain[j, 4]
+            acc5 += wv * strain[j, 5]
+            den += wv
         inv = 1.0 / den if den > 0.0 else 0.0
         strain[i, 0] = acc0 * inv
         strain[i, 1] = acc1 * inv
@@ -332,7 +341,7 @@ def wall_strain_pass(pos, mass, rho, group, keys, cell_start, nx, ny, nz, h, sig
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
-def wall_pressure_pass(pos, rho, mass, group, mat, keys, cell_start, nx, ny, nz, h, sigma, eos,
+def wall_pressure_pass(pos, rho, mass, group, mat, pair_start, pair_count, pairs, h, sigma, eos,
                        gravity, g_omega, g_pivot, mixed, visc, p, p_rho2, tau_rho2, mu_eff):
     """Generalised wall pressure (Adami, Hu & Adams 2012, eq. 27): at a wall particle w,
     p_w = [sum_f p_f W_wf + (g - a_w) . sum_f rho_f (x_w - x_f) W_wf] / sum_f W_wf
@@ -349,44 +358,40 @@ def wall_pressure_pass(pos, rho, mass, group, mat, keys, cell_start, nx, ny, nz,
     traction. (With the wall's rho0 a soil-material wall pushed water 11% harder than its
     pressure, a water-material one held soil 38% too weakly, and with the wall's own
     eq. 14 viscosity a water layer resting on a soil bed stirred at up to 1 m/s.)"""
-    h2 = h * h
     for i in prange(pos.shape[0]):
         g = group[i]
         if g < 0:
             continue
         sp = sx = sy = sz = sden = sr0 = sv = smu = 0.0
         t0 = t1 = t2 = t3 = t4 = t5 = 0.0
-        for k in range(n_rows(nz)):
-            lo, hi = row_range(keys[i], k, nx, ny, nz, cell_start)
-            for j in range(lo, hi):
-                if group[j] >= 0:
-                    continue
-                rx = pos[i, 0] - pos[j, 0]
-                ry = pos[i, 1] - pos[j, 1]
-                rz = pos[i, 2] - pos[j, 2]
-                r2 = rx * rx + ry * ry + rz * rz
-                if r2 >= h2:
-                    continue
-                wij = w(math.sqrt(r2), h, sigma)
-                if mixed is not None:
-                    sr0 += eos.rho0[mat[j]] * wij
-                    if visc is not None:
-                        vw = wij * mass[j] / rho[j]
-                        r2j = rho[j] * rho[j] * vw
-                        t0 += tau_rho2[j, 0] * r2j
-                        t1 += tau_rho2[j, 1] * r2j
-                        t2 += tau_rho2[j, 2] * r2j
-                        t3 += tau_rho2[j, 3] * r2j
-                        t4 += tau_rho2[j, 4] * r2j
-                        t5 += tau_rho2[j, 5] * r2j
-                        smu += mu_eff[j] * vw
-                        sv += vw
-                sp += p[j] * wij
-                c = rho[j] * wij
-                sx += c * rx
-                sy += c * ry
-                sz += c * rz
-                sden += wij
+        for slot in range(pair_start[i], pair_start[i] + pair_count[i]):
+            j = pairs[slot]
+            if group[j] >= 0:
+                continue
+            rx = pos[i, 0] - pos[j, 0]
+            ry = pos[i, 1] - pos[j, 1]
+            rz = pos[i, 2] - pos[j, 2]
+            r2 = rx * rx + ry * ry + rz * rz
+            wij = w(math.sqrt(r2), h, sigma)
+            if mixed is not None:
+                sr0 += eos.rho0[mat[j]] * wij
+                if visc is not None:
+                    vw = wij * mass[j] / rho[j]
+                    r2j = rho[j] * rho[j] * vw
+                    t0 += tau_rho2[j, 0] * r2j
+                    t1 += tau_rho2[j, 1] * r2j
+                    t2 += tau_rho2[j, 2] * r2j
+                    t3 += tau_rho2[j, 3] * r2j
+                    t4 += tau_rho2[j, 4] * r2j
+                    t5 += tau_rho2[j, 5] * r2j
+                    smu += mu_eff[j] * vw
+                    sv += vw
+            sp += p[j] * wij
+            c = rho[j] * wij
+            sx += c * rx
+            sy += c * ry
+            sz += c * rz
+            sden += wij
         if sden == 0.0:
             continue
         ox, oy, oz = g_omega[g, 0], g_omega[g, 1], g_omega[g, 2]

@@ -4,12 +4,22 @@ Particles are kept sorted by cell key (x fastest, then y, then z), so the three
 cells of a row along x are one contiguous index range: a neighbour sweep visits
 3 ranges in 2D and 9 in 3D. Keys are clamped to the grid, so a particle outside
 the domain still gets a valid (edge) cell and the distance test stays exact.
+
+The physics passes do not sweep cells: count_pairs and fill_pairs turn one sweep into a
+neighbour list per particle (int32 indices), which every pass of the step then reads. The
+distance test of a sweep is a branch that the processor cannot predict once particles have
+left their lattice (19 neighbours among 43 candidates in 2D, 49 among 260 in 3D): a cell
+sweep summing W took 2.85 ms on a 20k-particle dam break after 900 steps, against 1.22 ms on
+its initial lattice, the branch-free list build 1.1 ms and a pass over the lists 0.58 ms.
+Half-size cells (5 cells a row, 25 rows in 3D) test 31 instead of 43 candidates a particle
+in 2D and 162 instead of 260 in 3D (for 19 and 49 neighbours), but measured no faster:
+6.6 against 6.0 ms a step of the 20k 2D dam break, 96 against 88 ms of a 100k 3D one.
 """
 import math
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 
 class CellGrid(NamedTuple):
@@ -80,10 +90,10 @@ def is_sorted(keys):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def gather_rows(src, order, dst):
     """dst[k] = src[order[k]] for 1D or 2D arrays (rows)."""
-    for k in range(order.size):
+    for k in prange(order.size):
         dst[k] = src[order[k]]
 
 
@@ -125,3 +135,59 @@ def count_neighbours(pos, keys, cell_start, nx, ny, nz, h, counts):
         counts[i] = n
 
 
+
+
+@njit(cache=True, inline="always")
+def _sweep_pairs(pos, keys, order, cell_start, nx, ny, nz, three_d, h2, i, pairs, s, cap):
+    """Neighbours j != i closer than sqrt(h2), the first `cap` of them written from pairs[s]
+    on; returns their count. The particles of cell c are
+    order[cell_start[c]:cell_start[c + 1]] (counting_sort), whether or not the arrays have
+    been put in that order since. Branch-free: every candidate is written at the next free
+    slot and the slot advances only for a neighbour, so the slot after the last neighbour
+    (at most pairs[s + cap]) takes a junk index (each list has one spare slot for it)."""
+    xi, yi, zi = pos[i, 0], pos[i, 1], pos[i, 2]
+    c = 0
+    for k in range(n_rows(nz)):
+        lo, hi = row_range(keys[i], k, nx, ny, nz, cell_start)
+        for m in range(lo, hi):
+            j = order[m]
+            rx = xi - pos[j, 0]
+            ry = yi - pos[j, 1]
+            r2 = rx * rx + ry * ry
+            if three_d is not None:
+                rz = zi - pos[j, 2]
+                r2 += rz * rz
+            pairs[s + min(c, cap)] = j
+            c += (r2 < h2) & (j != i)
+    return c
+
+
+# spare list slots a particle beyond its neighbour count at the last search, by dimension:
+# with 2 (4 in 3D) a second sweep was needed only at the first search, in 900 steps of a
+# 20k-particle 2D dam break and 300 of a 30k 3D one (with 2 in 3D: in 34 of 300 steps)
+PAIR_SLACK = {2: 2, 3: 4}
+
+
+@njit(cache=True)
+def pair_offsets(pair_count, slack, pair_start):
+    """pair_start[i] = sum over k < i of (pair_count[k] + slack + 1): each list has room for
+    `slack` neighbours more than it had, and the spare slot of _sweep_pairs."""
+    pair_start[0] = 0
+    for i in range(pair_count.size):
+        pair_start[i + 1] = pair_start[i] + pair_count[i] + slack + 1
+
+
+@njit(cache=True, parallel=True)
+def fill_pairs(pos, keys, order, cell_start, nx, ny, nz, three_d, h, pair_start, pairs, pair_count):
+    """Neighbour lists in one sweep: particle i's neighbours go to
+    pairs[pair_start[i] : pair_start[i] + pair_count[i]], as many as its list's capacity
+    (pair_start[i + 1] - pair_start[i] - 1) holds; pair_count[i] is set to the true count.
+    Returns the number of lists that overflowed (0: all are complete)."""
+    overflow = 0
+    for i in prange(pos.shape[0]):
+        cap = pair_start[i + 1] - pair_start[i] - 1
+        c = _sweep_pairs(pos, keys, order, cell_start, nx, ny, nz, three_d, h * h, i, pairs,
+                         pair_start[i], cap)
+        pair_count[i] = c
+        overflow += c > cap
+    return overflow

@@ -9,7 +9,8 @@ from sph_core.integrator import drift, kick, stable_dt
 from sph_core.interactions import (FluidWalls, momentum_pass, no_slip_pass, rates_pass,
                                    stress_pass, wall_pressure_pass, wall_strain_pass)
 from sph_core.kernel import SUPPORT_PER_DX, normalisation
-from sph_core.neighbours import any_outside, cell_keys, counting_sort, gather_rows, make_grid
+from sph_core.neighbours import (PAIR_SLACK, any_outside, cell_keys, counting_sort, fill_pairs, gather_rows,
+                                 make_grid, pair_offsets)
 from sph_core.particles import STATE, build_particles, init_hydrostatic
 from sph_core.physics.body_force.gravity import Gravity
 from sph_core.physics.damping.zone import damp_velocities, damping_zone_for
@@ -27,9 +28,14 @@ from sph_core.walls import place_walls, rotation_increment
 
 EMPTY2 = np.zeros((0, 3))
 # per-particle arrays of SOLVER_STATE (the others are per wall group or per cell)
-PARTICLE_STATE = ("keys", "acc", "drho", "strain", "conc", "mu_eff")
+PARTICLE_STATE = ("keys", "acc", "drho", "strain", "conc", "mu_eff", "pair_count")
 # per-particle work arrays recomputed before each use (not state; resized with the particle set)
 WORK = ("order", "p", "p_rho2", "xsph_dv", "tau_rho2", "vel_visc")
+# steps between reorderings of the particle arrays by cell (for memory locality); in between,
+# the neighbour search reads the cells through the counting sort's order
+REORDER_EVERY = 10
+# work arrays that are dead at the sort (recomputed after it): the sort's gather buffers
+SORT_BUFFERS = ("acc", "p", "p_rho2", "tau_rho2")
 # solver arrays that save_state keeps besides the particles'
 SOLVER_STATE = ("keys", "cell_start", "acc", "drho", "strain", "conc", "mu_eff", "disp", "rot",
                 "group_velocity", "group_omega", "moving", "source_speed")
@@ -98,6 +104,7 @@ class Solver:
     def __init__(self, scene: Scene):
         self.scene = scene
         self.dim = scene.dim
+        self.three_d = True if scene.dim == 3 else None  # None compiles the z terms out
         self.h = SUPPORT_PER_DX * scene.dx
         self.sigma = normalisation(scene.dim, self.h)
         r = effect_records(scene)
@@ -121,10 +128,16 @@ class Solver:
         lo, hi = scene.domain
         self.grid = make_grid(lo, hi, self.h)
         self.n_cells = self.grid.nx * self.grid.ny * self.grid.nz
+        if self.n_cells >= 2 ** 31 or p.n >= 2 ** 31:  # keys and order are int32
+            raise SceneError(f"{scene.source}: domain: {self.n_cells} cells of {self.grid.cell:.3g} m and "
+                             f"{p.n} particles; at most 2^31 - 1 each (shrink [domain] or raise dx)")
         n = p.n
-        self.keys = np.zeros(n, np.int64)
-        self.order = np.zeros(n, np.int64)
+        self.keys = np.zeros(n, np.int32)  # cell keys and the sort order: int32 saves 8 bytes a particle
+        self.order = np.zeros(n, np.int32)
         self.cell_start = np.zeros(self.n_cells + 1, np.int64)
+        self.pair_start = np.zeros(n + 1, np.int64)  # neighbour lists (_find_pairs)
+        self.pair_count = np.zeros(n, np.int32)
+        self.pairs = np.zeros(0, np.int32)
         self.acc = np.zeros((n, 3))
         self.drho = np.zeros(n)
         self.p = np.zeros(n)
@@ -209,6 +222,7 @@ class Solver:
             setattr(self, name, state[name].copy())
         self.t, self.steps, self.removed = state["t"], state["steps"], state["removed"]
         self._resize_work(p.n)
+        self._find_pairs()
 
     def group_index(self, name: str) -> int:
         if name not in self.groups:
@@ -280,54 +294,87 @@ class Solver:
 
     # --- the step ----------------------------------------------------------
     def _sort(self) -> None:
+        """Cell keys, the counting sort and the neighbour lists, after the particles moved;
+        every REORDER_EVERY steps the particle arrays themselves are put in cell order."""
         p, g = self.particles, self.grid
         cell_keys(p.pos, g.origin, g.cell, g.nx, g.ny, g.nz, self.keys)
         counting_sort(self.keys, self.n_cells, self.order, self.cell_start)
-        if np.array_equal(self.order, np.arange(p.n)):
-            return
-        for name in STATE + ("keys", "strain", "conc"):
+        if self.steps % REORDER_EVERY == 0 and not np.array_equal(self.order, np.arange(p.n)):
+            self._reorder()
+            self.order[:] = np.arange(p.n)  # the arrays are in cell order now
+        self._find_pairs()
+
+    def _find_pairs(self) -> None:
+        """Neighbour lists at the current positions, read by every pass until they move: one
+        sweep into lists sized by the last counts plus PAIR_SLACK, a second one only where a
+        list overflowed (then sized by the counts just found)."""
+        p, g = self.particles, self.grid
+        if self.pair_count.size != p.n:
+            self.pair_count = np.zeros(p.n, np.int32)
+            self.pair_start = np.zeros(p.n + 1, np.int64)
+        sweep = (p.pos, self.keys, self.order, self.cell_start, g.nx, g.ny, g.nz, self.three_d, self.h)
+        while True:
+            pair_offsets(self.pair_count, PAIR_SLACK[self.dim], self.pair_start)
+            if self.pairs.size < self.pair_start[-1]:
+                self.pairs = np.zeros(int(1.02 * self.pair_start[-1]), np.int32)
+            if fill_pairs(*sweep, self.pair_start, self.pairs, self.pair_count) == 0:
+                return
+
+    def _reorder(self) -> None:
+        """Every per-particle array in the counting sort's order. Each array is gathered into
+        a buffer of its shape and dtype and the old array becomes the next buffer; the work
+        arrays that the step recomputes after the sort (SORT_BUFFERS) serve as buffers, so the
+        sort needs extra memory only for the integer and boolean arrays."""
+        p = self.particles
+        spec = lambda a: (a.dtype.str, a.shape)  # noqa: E731
+        pool: dict = {}
+        for name in SORT_BUFFERS:
+            pool.setdefault(spec(getattr(self, name)), []).append(getattr(self, name))
+        for key, a in self._scratch.items():
+            pool.setdefault(key, []).append(a)
+        for name in STATE + ("keys", "strain", "conc", "pair_count"):
             owner = p if name in STATE else self
-            if getattr(owner, name).shape[0] != p.n:
-                continue
             a = getattr(owner, name)
-            spec = (a.dtype.str, a.shape)
-            buf = self._scratch.pop(spec, None)
-            if buf is None:
-                buf = np.empty_like(a)
+            if a.shape[0] != p.n:
+                continue
+            bufs = pool.setdefault(spec(a), [])
+            buf = bufs.pop() if bufs else np.empty_like(a)
             gather_rows(a, self.order, buf)
             setattr(owner, name, buf)
-            self._scratch[spec] = a
+            bufs.append(a)
+        for name in SORT_BUFFERS:
+            setattr(self, name, pool[spec(getattr(self, name))].pop())
+        self._scratch = {key: bufs[0] for key, bufs in pool.items() if bufs}
 
     def _rates(self) -> None:
         """drho/dt (eq. 2), XSPH (eq. 13) and strain rate (eq. 7) at the current state."""
-        p, g = self.particles, self.grid
+        p = self.particles
+        pairs = (self.pair_start, self.pair_count, self.pairs)
         vel_visc = p.vel
         if self.no_slip:
-            no_slip_pass(p.pos, p.vel, p.rho, p.mass, p.group, self.keys, self.cell_start,
-                         g.nx, g.ny, g.nz, self.h, self.sigma, self.group_velocity,
-                         self.group_omega, self.pivot0 + self.disp, self.vel_visc)
+            no_slip_pass(p.pos, p.vel, p.rho, p.mass, p.group, *pairs, self.h, self.sigma,
+                         self.group_velocity, self.group_omega, self.pivot0 + self.disp, self.vel_visc)
             vel_visc = self.vel_visc
-        rates_pass(p.pos, p.vel, vel_visc, p.rho, p.mass, p.movable, p.mat, self.keys,
-                   self.cell_start, g.nx, g.ny, g.nz, self.h, self.sigma, self.xsph, self.visc,
-                   self.susp, self.diffusion, self.drho, self.xsph_dv, self.strain, self.conc)
+        rates_pass(p.pos, p.vel, vel_visc, p.rho, p.mass, p.movable, p.mat, *pairs, self.three_d,
+                   self.h, self.sigma, self.xsph, self.visc, self.susp, self.diffusion,
+                   self.generalised_walls and self.susp is None, self.drho, self.xsph_dv, self.strain,
+                   self.conc)
         if self.no_slip:
-            wall_strain_pass(p.pos, p.mass, p.rho, p.group, self.keys, self.cell_start,
-                             g.nx, g.ny, g.nz, self.h, self.sigma, self.strain)
+            wall_strain_pass(p.pos, p.mass, p.rho, p.group, *pairs, self.h, self.sigma, self.strain)
 
     def _acceleration(self) -> None:
         """Pressure, stresses and the eq. 3 acceleration at the current state."""
-        p, g = self.particles, self.grid
+        p = self.particles
+        pairs = (self.pair_start, self.pair_count, self.pairs)
         stress_pass(p.rho, p.vel, p.mat, self.eos, self.visc, self.turb, self.soil, self.susp,
                     self.strain, self.conc, self.p, self.p_rho2, self.tau_rho2, self.mu_eff)
         if self.generalised_walls:
-            wall_pressure_pass(p.pos, p.rho, p.mass, p.group, p.mat, self.keys, self.cell_start,
-                               g.nx, g.ny, g.nz, self.h, self.sigma, self.eos, self.gravity,
-                               self.group_omega, self.pivot0 + self.disp, self.fluid_walls,
+            wall_pressure_pass(p.pos, p.rho, p.mass, p.group, p.mat, *pairs, self.h, self.sigma, self.eos,
+                               self.gravity, self.group_omega, self.pivot0 + self.disp, self.fluid_walls,
                                self.visc, self.p, self.p_rho2, self.tau_rho2, self.mu_eff)
-        momentum_pass(p.pos, p.mass, p.needs_acc, p.movable, self.keys, self.cell_start,
-                      g.nx, g.ny, g.nz, self.h, self.sigma, self.visc, self.gravity,
-                      self.p_rho2, self.tau_rho2, self.acc, self.scene.wall_repulsion * self.scene.dx,
-                      self.v_max ** 2)
+        momentum_pass(p.pos, p.mass, p.needs_acc, p.movable, *pairs, self.three_d, self.h, self.sigma,
+                      self.visc, self.gravity, self.p_rho2, self.tau_rho2, self.acc,
+                      self.scene.wall_repulsion * self.scene.dx, self.v_max ** 2)
 
     def stable_dt(self) -> float:
         p = self.particles

@@ -120,6 +120,32 @@ def test_bench_louvain_times_each_effect_and_drops_what_needs_it(capsys):
     assert "unknown effect 'sand'" in capsys.readouterr().err
 
 
+def test_bench_3d_case_reaches_its_particle_count_and_profile_accounts_for_the_step(capsys):
+    assert main(["bench", "--case", "dambreak3d", "--particles", "3000", "--steps", "2", "--json"]) == 0
+    r = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert 2400 < r["particles"] < 4500 and r["steps"] == 2  # walls and corners: the estimate is rough
+    assert r["peak_rss_bytes"] >= r["baseline_rss_bytes"] > 0
+    assert main(["bench", "--particles", "2000", "--profile", "--steps", "5", "--json"]) == 0
+    p = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    names = [row["pass"] for row in p["passes"]]
+    for name in ("rates_pass", "momentum_pass", "fill_pairs", "stress_pass", "kick", "drift", "other"):
+        assert name in names
+    assert sum(row["ms_per_step"] for row in p["passes"]) == pytest.approx(p["step_ms"], rel=1e-6)
+    assert 15 < p["neighbours_mean"] < 25 and p["candidates_mean"] > p["neighbours_mean"]
+    assert p["kernel_sum_ms"] > 0
+
+
+def test_bench_sweep_points_run_in_their_own_processes():
+    from sph_core.bench_suite import KEYS, sweep
+
+    s = sweep("dambreak", (1000, 3000), threads=1)
+    assert [p["threads"] for p in s["points"]] == [1, 1]
+    assert s["points"][0]["particles"] < s["points"][1]["particles"]
+    for p in s["points"]:
+        assert all(k in p for k in KEYS) and p["steps"] >= 10
+    assert s["cost_ratio"] >= 1.0 and s["bytes_per_particle"] > s["array_bytes_per_particle"] >= 0
+
+
 def test_study_accuracy_orders_of_the_ship_ode_and_the_coupling_step(tmp_path, capsys):
     """RK4 converges at order 4 in its substep; the Gauss-Seidel coupling with held inputs at
     order 1 in its macro step (error against a run at a ten times smaller step)."""

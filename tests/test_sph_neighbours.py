@@ -12,12 +12,15 @@ from hypothesis.extra import numpy as hnp
 from scipy.spatial import cKDTree
 
 from sph_core.neighbours import (
+    PAIR_SLACK,
     cell_keys,
     count_neighbours,
     counting_sort,
+    fill_pairs,
     gather_rows,
     is_sorted,
     make_grid,
+    pair_offsets,
 )
 
 
@@ -179,3 +182,61 @@ def test_pair_just_inside_h_across_two_cell_edges_is_found():
     counts, keys, *_ = sweep(pos, [0.0, 0.0], [40 * h, 2 * h], h)
     assert brute_counts(pos, h).tolist() == [2, 2]
     assert counts.tolist() == [2, 2]
+
+
+def neighbour_lists(pos, lower, upper, h, three_d, counts_before=None):
+    """keys -> counting sort -> fill_pairs without reordering the particles (as the solver
+    does between reorderings): the lists as sets, and how many lists overflowed the first time."""
+    g = make_grid(lower, upper, h)
+    n = pos.shape[0]
+    keys = np.zeros(n, np.int32)
+    cell_keys(pos, g.origin, g.cell, g.nx, g.ny, g.nz, keys)
+    order = np.zeros(n, np.int32)
+    cell_start = np.zeros(g.nx * g.ny * g.nz + 1, np.int64)
+    counting_sort(keys, g.nx * g.ny * g.nz, order, cell_start)
+    count = np.zeros(n, np.int32) if counts_before is None else counts_before.astype(np.int32)
+    start = np.zeros(n + 1, np.int64)
+    first = None
+    while True:
+        pair_offsets(count, PAIR_SLACK[3 if three_d else 2], start)
+        pairs = np.full(start[-1], -1, np.int32)
+        overflow = fill_pairs(pos, keys, order, cell_start, g.nx, g.ny, g.nz, three_d, h, start, pairs, count)
+        first = overflow if first is None else first
+        if overflow == 0:
+            break
+    return [set(pairs[start[i]:start[i] + count[i]].tolist()) for i in range(n)], count, first
+
+
+@pytest.mark.parametrize("dim", (2, 3))
+def test_neighbour_lists_are_the_brute_force_pairs_without_self(dim):
+    """Every list holds exactly the other particles closer than h (r^2 < h^2 as the passes
+    compute it), for shuffled particles (not in cell order), particles outside the grid box
+    and exact duplicates; a first search from empty counts overflows and is redone."""
+    rng = np.random.default_rng(11)
+    h = 0.1
+    lower, upper = np.zeros(dim), np.ones(dim)
+    n = 1200 if dim == 2 else 2500
+    p = rng.uniform(-0.2, 1.2, (n, dim))
+    p[:30] = p[30:60]  # duplicates: neighbours at r = 0, not themselves
+    pos = pad3(p)
+    lists, count, overflow = neighbour_lists(pos, lower, upper, h, True if dim == 3 else None)
+    d = pos[:, None, :] - pos[None, :, :]
+    r2 = (d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1]) + d[..., 2] * d[..., 2]
+    near = (r2 < h * h) & ~np.eye(n, dtype=bool)
+    assert overflow > 0  # empty counts: every list with a neighbour overflowed at first
+    for i in range(n):
+        assert lists[i] == set(np.flatnonzero(near[i]).tolist())
+    assert np.array_equal(count, near.sum(axis=1))
+    assert count[:30].min() >= 1 and count.max() > 3
+
+
+def test_neighbour_lists_sized_by_last_counts_fill_in_one_sweep():
+    rng = np.random.default_rng(3)
+    pos = pad3(rng.uniform(0.0, 1.0, (800, 2)))
+    lists, count, _ = neighbour_lists(pos, [0.0, 0.0], [1.0, 1.0], 0.1, None)
+    moved = pos + pad3(rng.normal(0.0, 0.0005, (800, 2)))  # a small step: counts change by a few
+    lists2, count2, overflow = neighbour_lists(moved, [0.0, 0.0], [1.0, 1.0], 0.1, None, counts_before=count)
+    assert overflow == 0
+    assert not np.array_equal(count, count2)  # the lists did change
+    assert all(lists2[i] == set(np.flatnonzero(np.sum((moved - moved[i]) ** 2, axis=1) < 0.01).tolist()) - {i}
+               for i in range(800))

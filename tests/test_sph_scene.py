@@ -488,3 +488,31 @@ def test_wall_repulsion_zero_switches_the_safety_net_off():
     d["boundary"] = {"repulsion": 0.0}
     assert scene_from_dict(d, SOURCE).wall_repulsion == 0.0
     assert scene_from_dict(base(), SOURCE).wall_repulsion == 0.75
+
+
+@pytest.mark.parametrize("dim", (2, 3))
+@pytest.mark.parametrize("open_top", (True, False))
+def test_tank_walls_are_the_outer_box_less_the_inner_one(dim, open_top):
+    """geometry.tank builds its walls slice by slice: the same points, in the same order, as
+    the outer lattice box with the inner box taken out."""
+    from sph_core import geometry
+
+    lo, hi, dx, layers = [0.0, 0.1, -0.2][:dim], [1.03, 0.5, 0.3][:dim], 0.05, 3
+    walls = geometry.tank(lo, hi, dx, layers, open_top)
+    outer_lo = np.array(lo) - layers * dx
+    outer_hi = np.array(hi) + layers * dx
+    if open_top:
+        outer_hi[-1] = hi[-1]
+    box = geometry.box(outer_lo, outer_hi, dx)[:, :dim]
+    want = box[~np.all((box > lo) & (box < hi), axis=1)]
+    assert np.array_equal(walls[:, :dim], want)
+    assert len(want) > layers * 2 * (hi[0] - lo[0]) / dx
+
+
+def test_a_grid_too_big_for_int32_cell_keys_is_refused_before_allocating():
+    data = base()
+    data["domain"] = {"min": [-1.0e3, -1.0e3], "max": [1.0e3, 1.0e3]}
+    data["scene"]["dx"] = 1.0e-4
+    data["blocks"] = [{"name": "w", "kind": "box", "material": "water", "min": [0, 0], "max": [0.01, 0.01]}]
+    with pytest.raises(SceneError, match="at most 2\\^31"):
+        Solver(scene_from_dict(data, SOURCE))

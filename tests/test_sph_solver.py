@@ -127,3 +127,41 @@ def test_particles_leaving_the_domain_are_taken_out():
     assert s.particles.n == n and s.removed == 0
     s.advance_to(0.02)
     assert s.removed == 1 and s.particles.n == n - 1
+
+
+def test_neighbour_lists_follow_the_particles_between_reorderings():
+    """After steps in which the arrays were not put in cell order, every list still holds
+    exactly the particles within h (those the passes sum over)."""
+    column = tank()
+    column["blocks"][0]["max"] = [0.4, 0.4]  # a dam break: particles change cells
+    s = Solver(scene_from_dict(column, "t"))
+    for _ in range(403):  # 403 % REORDER_EVERY != 0: the last sort left the arrays as they were
+        s.step()
+    assert not np.array_equal(s.order, np.arange(s.particles.n))
+    pos = s.particles.pos
+    for i in range(0, s.particles.n, 7):
+        r2 = np.sum((pos - pos[i]) ** 2, axis=1)
+        want = set(np.flatnonzero(r2 < s.h * s.h).tolist()) - {i}
+        got = s.pairs[s.pair_start[i]:s.pair_start[i] + s.pair_count[i]]
+        assert set(got.tolist()) == want and got.size == len(want)
+
+
+def test_reordering_particles_by_cell_changes_nothing_but_round_off(monkeypatch):
+    """Putting the arrays in cell order every step or every REORDER_EVERY steps sums the same
+    pairs in another order: the same flow to round-off."""
+    import sph_core.solver as solver_module
+
+    runs = []
+    for every in (1, solver_module.REORDER_EVERY):
+        monkeypatch.setattr(solver_module, "REORDER_EVERY", every)
+        column = tank()
+        column["blocks"][0]["max"] = [0.4, 0.4]  # a dam break
+        s = Solver(scene_from_dict(column, "t"))
+        for _ in range(60):
+            s.step()
+        runs.append(snapshot(s))
+    (pos1, vel1, rho1), (pos2, vel2, rho2) = runs
+    assert np.abs(vel1).max() > 0.05  # the column collapses
+    assert np.abs(pos1 - pos2).max() < 1e-12
+    assert np.abs(vel1 - vel2).max() < 1e-9
+    assert np.abs(rho1 - rho2).max() < 1e-9
