@@ -14,6 +14,7 @@ from typing import NamedTuple
 from numba import njit, prange
 
 from sph_core.kernel import dw_dr, w
+from sph_core.neighbours import separation
 from sph_core.physics.eos.tait import density, pressure
 from sph_core.physics.soil.mohr_coulomb import soil_viscosity
 from sph_core.physics.suspension.chezy import blend, chezy_viscosity
@@ -45,6 +46,8 @@ def rates_pass(pos, vel, vel_visc, rho, mass, movable, mat, pair_start, pair_cou
     for i in prange(pos.shape[0]):
         if walls_from_fluid and not movable[i]:
             drho[i] = 0.0
+            if xsph is not None:
+                xsph_dv[i, 0] = xsph_dv[i, 1] = xsph_dv[i, 2] = 0.0
             continue
         xi, yi, zi = pos[i, 0], pos[i, 1], pos[i, 2]
         ui, vi, wi = vel[i, 0], vel[i, 1], vel[i, 2]
@@ -62,12 +65,7 @@ def rates_pass(pos, vel, vel_visc, rho, mass, movable, mat, pair_start, pair_cou
                     c_soil = c_all
         for slot in range(pair_start[i], pair_start[i] + pair_count[i]):
             j = pairs[slot]
-            rx = xi - pos[j, 0]
-            ry = yi - pos[j, 1]
-            r2 = rx * rx + ry * ry
-            if three_d is not None:
-                rz = zi - pos[j, 2]
-                r2 += rz * rz
+            rx, ry, rz, r2 = separation(xi, yi, zi, pos, j, three_d)
             r = math.sqrt(r2)
             f = dw_dr(r, h, sigma) / r
             dwx, dwy = f * rx, f * ry
@@ -209,12 +207,7 @@ def momentum_pass(pos, mass, needs_acc, movable, pair_start, pair_count, pairs, 
         ax = ay = az = 0.0
         for slot in range(pair_start[i], pair_start[i] + pair_count[i]):
             j = pairs[slot]
-            rx = xi - pos[j, 0]
-            ry = yi - pos[j, 1]
-            r2 = rx * rx + ry * ry
-            if three_d is not None:
-                rz = zi - pos[j, 2]
-                r2 += rz * rz
+            rx, ry, rz, r2 = separation(xi, yi, zi, pos, j, three_d)
             if wall_i and not movable[j]:
                 continue
             r = math.sqrt(r2)
@@ -275,10 +268,7 @@ def no_slip_pass(pos, vel, rho, mass, group, pair_start, pair_count, pairs, h, s
             j = pairs[slot]
             if group[j] >= 0:
                 continue
-            rx = pos[i, 0] - pos[j, 0]
-            ry = pos[i, 1] - pos[j, 1]
-            rz = pos[i, 2] - pos[j, 2]
-            r2 = rx * rx + ry * ry + rz * rz
+            r2 = separation(pos[i, 0], pos[i, 1], pos[i, 2], pos, j, True)[3]
             wv = w(math.sqrt(r2), h, sigma) * mass[j] / rho[j]
             su += wv * vel[j, 0]
             sv += wv * vel[j, 1]
@@ -319,10 +309,7 @@ def wall_strain_pass(pos, mass, rho, group, pair_start, pair_count, pairs, h, si
             j = pairs[slot]
             if group[j] >= 0:
                 continue
-            rx = pos[i, 0] - pos[j, 0]
-            ry = pos[i, 1] - pos[j, 1]
-            rz = pos[i, 2] - pos[j, 2]
-            r2 = rx * rx + ry * ry + rz * rz
+            r2 = separation(pos[i, 0], pos[i, 1], pos[i, 2], pos, j, True)[3]
             wv = w(math.sqrt(r2), h, sigma) * mass[j] / rho[j]
             acc0 += wv * strain[j, 0]
             acc1 += wv * strain[j, 1]
@@ -368,10 +355,7 @@ def wall_pressure_pass(pos, rho, mass, group, mat, pair_start, pair_count, pairs
             j = pairs[slot]
             if group[j] >= 0:
                 continue
-            rx = pos[i, 0] - pos[j, 0]
-            ry = pos[i, 1] - pos[j, 1]
-            rz = pos[i, 2] - pos[j, 2]
-            r2 = rx * rx + ry * ry + rz * rz
+            rx, ry, rz, r2 = separation(pos[i, 0], pos[i, 1], pos[i, 2], pos, j, True)
             wij = w(math.sqrt(r2), h, sigma)
             if mixed is not None:
                 sr0 += eos.rho0[mat[j]] * wij

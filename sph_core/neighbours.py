@@ -1,12 +1,14 @@
 """Cell-linked neighbour search (cell size = kernel support h), O(N) in numba.
 
-Particles are kept sorted by cell key (x fastest, then y, then z), so the three
-cells of a row along x are one contiguous index range: a neighbour sweep visits
-3 ranges in 2D and 9 in 3D. Keys are clamped to the grid, so a particle outside
-the domain still gets a valid (edge) cell and the distance test stays exact.
+A counting sort by cell key (x fastest, then y, then z) gives `order` and `cell_start`, so
+the three cells of a row along x are one contiguous range of `order`: a neighbour sweep
+visits 3 ranges in 2D and 9 in 3D. The solver puts the particle arrays themselves in that
+order every few steps (for memory locality); the sweep reads cells through `order` either
+way. Keys are clamped to the grid, so a particle outside the domain still gets a valid
+(edge) cell and the distance test stays exact.
 
-The physics passes do not sweep cells: count_pairs and fill_pairs turn one sweep into a
-neighbour list per particle (int32 indices), which every pass of the step then reads. The
+The physics passes do not sweep cells: fill_pairs turns one sweep into a neighbour list
+per particle (int32 indices), which every pass of the step then reads. The
 distance test of a sweep is a branch that the processor cannot predict once particles have
 left their lattice (19 neighbours among 43 candidates in 2D, 49 among 260 in 3D): a cell
 sweep summing W took 2.85 ms on a 20k-particle dam break after 900 steps, against 1.22 ms on
@@ -119,8 +121,8 @@ def row_range(key, k, nx, ny, nz, cell_start):
 
 @njit(cache=True)
 def count_neighbours(pos, keys, cell_start, nx, ny, nz, h, counts):
-    """Number of particles within h of each particle (itself included): a test and
-    diagnostic helper using the same sweep as the physics kernels."""
+    """Number of particles within h of each particle (itself included), for particles in
+    cell order (order = identity): a test helper checking the cell sweep."""
     h2 = h * h
     for i in range(pos.shape[0]):
         n = 0
@@ -135,6 +137,18 @@ def count_neighbours(pos, keys, cell_start, nx, ny, nz, h, counts):
         counts[i] = n
 
 
+@njit(cache=True, inline="always")
+def separation(xi, yi, zi, pos, j, three_d):
+    """r_ij = x_i - x_j and |r_ij|^2 for particle i at (xi, yi, zi); the z part only when
+    three_d is not None (None in 2D compiles it out: rz = 0)."""
+    rx = xi - pos[j, 0]
+    ry = yi - pos[j, 1]
+    rz = 0.0
+    r2 = rx * rx + ry * ry
+    if three_d is not None:
+        rz = zi - pos[j, 2]
+        r2 += rz * rz
+    return rx, ry, rz, r2
 
 
 @njit(cache=True, inline="always")
@@ -151,12 +165,7 @@ def _sweep_pairs(pos, keys, order, cell_start, nx, ny, nz, three_d, h2, i, pairs
         lo, hi = row_range(keys[i], k, nx, ny, nz, cell_start)
         for m in range(lo, hi):
             j = order[m]
-            rx = xi - pos[j, 0]
-            ry = yi - pos[j, 1]
-            r2 = rx * rx + ry * ry
-            if three_d is not None:
-                rz = zi - pos[j, 2]
-                r2 += rz * rz
+            r2 = separation(xi, yi, zi, pos, j, three_d)[3]
             pairs[s + min(c, cap)] = j
             c += (r2 < h2) & (j != i)
     return c

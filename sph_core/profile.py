@@ -10,7 +10,7 @@ from numba import njit, prange
 
 import sph_core.solver as solver_module
 from sph_core.kernel import w
-from sph_core.neighbours import count_neighbours, n_rows, row_range
+from sph_core.neighbours import n_rows, row_range, separation
 
 # the passes solver.py calls, by the name it imports them under, with what they do
 PHASES = {
@@ -42,12 +42,7 @@ def kernel_sum_pass(pos, pair_start, pair_count, pairs, three_d, h, sigma, out):
         xi, yi, zi = pos[i, 0], pos[i, 1], pos[i, 2]
         for slot in range(pair_start[i], pair_start[i] + pair_count[i]):
             j = pairs[slot]
-            rx = xi - pos[j, 0]
-            ry = yi - pos[j, 1]
-            r2 = rx * rx + ry * ry
-            if three_d is not None:
-                rz = zi - pos[j, 2]
-                r2 += rz * rz
+            r2 = separation(xi, yi, zi, pos, j, three_d)[3]
             s += w(np.sqrt(r2), h, sigma)
         out[i] = s
 
@@ -104,8 +99,6 @@ def profile_steps(solver, steps: int) -> dict:
     for _ in range(steps):
         kernel_sum_pass(*args)
     floor = (time.perf_counter() - t1) / steps
-    counts = np.empty(p.n, np.int64)
-    count_neighbours(p.pos, solver.keys, solver.cell_start, g.nx, g.ny, g.nz, solver.h, counts)
     candidates = float(candidate_count(solver.keys, solver.cell_start, g.nx, g.ny, g.nz) / p.n)
     rows = [{"pass": name, "what": PHASES[name], "calls_per_step": totals[name + "#"] / steps,
              "ms_per_step": 1e3 * totals[name] / steps, "share": totals[name] / wall}
@@ -117,7 +110,7 @@ def profile_steps(solver, steps: int) -> dict:
     step_ms = 1e3 * wall / steps
     return {"particles": p.n, "steps": steps, "step_ms": step_ms, "passes": rows,
             "kernel_sum_ms": 1e3 * floor, "kernel_sum_passes_per_step": step_ms / (1e3 * floor),
-            "neighbours_mean": float(counts.mean()), "candidates_mean": candidates}
+            "neighbours_mean": float(solver.pair_count.mean()) + 1.0, "candidates_mean": candidates}
 
 
 def describe_profile(r: dict) -> str:

@@ -37,7 +37,7 @@ REORDER_EVERY = 10
 # work arrays that are dead at the sort (recomputed after it): the sort's gather buffers
 SORT_BUFFERS = ("acc", "p", "p_rho2", "tau_rho2")
 # solver arrays that save_state keeps besides the particles'
-SOLVER_STATE = ("keys", "cell_start", "acc", "drho", "strain", "conc", "mu_eff", "disp", "rot",
+SOLVER_STATE = ("keys", "order", "cell_start", "acc", "drho", "strain", "conc", "mu_eff", "disp", "rot",
                 "group_velocity", "group_omega", "moving", "source_speed")
 
 

@@ -165,3 +165,23 @@ def test_reordering_particles_by_cell_changes_nothing_but_round_off(monkeypatch)
     assert np.abs(pos1 - pos2).max() < 1e-12
     assert np.abs(vel1 - vel2).max() < 1e-9
     assert np.abs(rho1 - rho2).max() < 1e-9
+
+
+def test_restore_between_reorderings_replays_bit_for_bit():
+    """Saved while the arrays are not in cell order (the neighbour search reads the cells
+    through the saved sort order): the replay after restoring is the same to the bit."""
+    column = tank()
+    column["blocks"][0]["max"] = [0.4, 0.4]
+    s = Solver(scene_from_dict(column, "t"))
+    for _ in range(403):
+        s.step()
+    assert not np.array_equal(s.order, np.arange(s.particles.n))
+    saved = s.save_state()
+    for _ in range(15):  # across a reordering (step 410)
+        s.step()
+    first = snapshot(s)
+    s.restore_state(saved)
+    for _ in range(15):
+        s.step()
+    for a, b in zip(first, snapshot(s)):
+        assert np.array_equal(a, b)
