@@ -181,8 +181,8 @@ def parser() -> argparse.ArgumentParser:
     b.add_argument("--profile", action="store_true", help="where a step's time goes, pass by pass, against a "
                    "bare neighbour pass (default 100 steps)")
     b.add_argument("--suite", action="store_true", help="the benchmark suite: 2D dam break on 2 and 1 threads, "
-                   "3D dam break, Louvain, size sweeps to 1M particles in 2D and 3D, start-up (about 15 min)")
-    b.add_argument("--quick", action="store_true", help="with --suite: one run a row, sweeps to 100k (3 min)")
+                   "3D dam break, Louvain, size sweeps to 1M particles in 2D and 3D, start-up (4.5 min here)")
+    b.add_argument("--quick", action="store_true", help="with --suite: one run a row, sweeps to 100k")
     b.add_argument("--threads", type=int, help="numba threads (default: all cores)")
     b.add_argument("--sim-time", type=float, help="simulated time stepped after warm-up [s] "
                    "(default 0.02 s for dambreak)")
