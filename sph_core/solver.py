@@ -29,7 +29,8 @@ from sph_core.walls import place_walls, rotation_increment
 EMPTY2 = np.zeros((0, 3))
 # per-particle arrays of SOLVER_STATE (the others are per wall group or per cell)
 PARTICLE_STATE = ("keys", "acc", "drho", "strain", "conc", "mu_eff", "pair_count")
-# per-particle work arrays recomputed before each use (not state; resized with the particle set)
+# per-particle arrays that each step recomputes, resized with the particle set (order, the sort's,
+# is also read until the next sort, so save_state keeps it)
 WORK = ("order", "p", "p_rho2", "xsph_dv", "tau_rho2", "vel_visc")
 # steps between reorderings of the particle arrays by cell (for memory locality); in between,
 # the neighbour search reads the cells through the counting sort's order
