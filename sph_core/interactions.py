@@ -250,6 +250,13 @@ def momentum_pass(pos, mass, needs_acc, movable, pair_start, pair_count, pairs, 
         acc[i, 2] = az
 
 
+@njit(cache=True, inline="always")
+def fluid_volume_weight(pos, mass, rho, i, j, h, sigma):
+    """V_j W_ij, the Shepard weight of neighbour j at wall particle i."""
+    r2 = separation(pos[i, 0], pos[i, 1], pos[i, 2], pos, j, True)[3]
+    return w(math.sqrt(r2), h, sigma) * mass[j] / rho[j]
+
+
 @njit(cache=True, parallel=True, error_model="numpy")
 def no_slip_pass(pos, vel, rho, mass, group, pair_start, pair_count, pairs, h, sigma,
                  g_velocity, g_omega, g_pivot, vel_visc):
@@ -268,8 +275,7 @@ def no_slip_pass(pos, vel, rho, mass, group, pair_start, pair_count, pairs, h, s
             j = pairs[slot]
             if group[j] >= 0:
                 continue
-            r2 = separation(pos[i, 0], pos[i, 1], pos[i, 2], pos, j, True)[3]
-            wv = w(math.sqrt(r2), h, sigma) * mass[j] / rho[j]
+            wv = fluid_volume_weight(pos, mass, rho, i, j, h, sigma)
             su += wv * vel[j, 0]
             sv += wv * vel[j, 1]
             sw += wv * vel[j, 2]
@@ -309,8 +315,7 @@ def wall_strain_pass(pos, mass, rho, group, pair_start, pair_count, pairs, h, si
             j = pairs[slot]
             if group[j] >= 0:
                 continue
-            r2 = separation(pos[i, 0], pos[i, 1], pos[i, 2], pos, j, True)[3]
-            wv = w(math.sqrt(r2), h, sigma) * mass[j] / rho[j]
+            wv = fluid_volume_weight(pos, mass, rho, i, j, h, sigma)
             acc0 += wv * strain[j, 0]
             acc1 += wv * strain[j, 1]
             acc2 += wv * strain[j, 2]

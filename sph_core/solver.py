@@ -152,6 +152,9 @@ class Solver:
         has_walls = bool((self.particles.group >= 0).any())
         self.generalised_walls = has_walls and scene.wall_model == "generalised"
         self.no_slip = viscous and self.generalised_walls
+        # walls take density and strain from the fluid (wall_pressure_pass, wall_strain_pass), not
+        # from the rates pass; with the suspension model they still need their concentration
+        self.walls_from_fluid = self.generalised_walls and self.susp is None
         variable_mu = any(x is not None for x in (self.turb, self.soil, self.susp))
         self.fluid_walls = (FluidWalls(scene.dx ** scene.dim)
                             if self.generalised_walls and (several_rho0 or variable_mu) else None)
@@ -358,7 +361,7 @@ class Solver:
             vel_visc = self.vel_visc
         rates_pass(p.pos, p.vel, vel_visc, p.rho, p.mass, p.movable, p.mat, *pairs, self.three_d,
                    self.h, self.sigma, self.xsph, self.visc, self.susp, self.diffusion,
-                   self.generalised_walls and self.susp is None, self.drho, self.xsph_dv, self.strain,
+                   self.walls_from_fluid, self.drho, self.xsph_dv, self.strain,
                    self.conc)
         if self.no_slip:
             wall_strain_pass(p.pos, p.mass, p.rho, p.group, *pairs, self.h, self.sigma, self.strain)
