@@ -172,9 +172,10 @@ def parser() -> argparse.ArgumentParser:
 
     b = sub.add_parser("bench", help="particle-steps per second of a dam break (2D or 3D) or erosional dam break, "
                        "a profile of a step, or the whole benchmark suite")
-    b.add_argument("--case", choices=("dambreak", "dambreak3d", "louvain"), default="dambreak",
+    b.add_argument("--case", choices=("dambreak", "dambreak3d", "louvain", "wavetank"), default="dambreak",
                    help="dambreak, dambreak3d: water (gravity, viscosity, xsph); louvain: water on a soil bed, "
-                        "adding turbulence, soil, suspension")
+                        "adding turbulence, soil, suspension; wavetank: the wave tank at rest with its scene's "
+                        "effects (adding density_diffusion, gradient_correction, damping)")
     b.add_argument("--particles", type=int, default=20000, help="approximate particle count")
     b.add_argument("--off", default="", help="comma-separated effects to switch off, e.g. xsph,suspension")
     b.add_argument("--shares", action="store_true", help="time the case with each effect off in turn: "
@@ -187,8 +188,8 @@ def parser() -> argparse.ArgumentParser:
     b.add_argument("--threads", type=int, help="numba threads (default: all cores)")
     b.add_argument("--sim-time", type=float, help="simulated time stepped after warm-up [s] "
                    "(default 0.02 s for dambreak)")
-    b.add_argument("--steps", type=int, help="steps after warm-up instead (default 200 for louvain and --shares, "
-                   "50 for dambreak3d)")
+    b.add_argument("--steps", type=int, help="steps after warm-up instead (default 200 for louvain, wavetank "
+                   "and --shares, 50 for dambreak3d)")
     b.add_argument("--json", action="store_true")
     b.set_defaults(handler=cmd_bench)
 

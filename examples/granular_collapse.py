@@ -19,11 +19,13 @@ from __future__ import annotations
 
 import csv
 import math
+import time
 from pathlib import Path
 
 import numpy as np
 
 from examples._common import Stopwatch, pyplot, reference_dir, save_figure
+from sph_core.checkpoint import read_checkpoint, write_checkpoint
 from sph_core.output import RunWriter
 from sph_core.scene import scene_from_dict
 from sph_core.solver import Solver
@@ -42,6 +44,7 @@ T_MIN = 0.15  # not at rest before this time [s] (the column starts at rest)
 SETTLE_DX = 0.1  # a settled deposit's front and top move less than this many dx (collapse)
 NEWTONIAN_STOP = 0.9  # the Newtonian run stops when its front reaches this share of the floor
 G = 9.81
+CHECKPOINT_EVERY_S = 300.0  # wall seconds between checkpoints of a run that writes them
 
 
 def scene_dict(dx: float = DX, soil: bool = True, end_time: float = END, phi: float = PHI,
@@ -100,13 +103,17 @@ def front_2d(pos: np.ndarray, dx: float) -> float:
 
 def collapse(scene, t_end: float, stop_at_rest: bool, progress: bool,
              stop_front: float = math.inf, height: float = H0, front_of=front_2d,
-             settle_s: float | None = None, on_chunk=None) -> dict:
+             settle_s: float | None = None, on_chunk=None, checkpoint: Path | None = None,
+             checkpoint_every_s: float = CHECKPOINT_EVERY_S) -> dict:
     """Step in CHUNK intervals; stop at rest (speed below REST sqrt(g height), after
     T_MIN), when the front (front_of(positions, dx)) passes stop_front, or at t_end.
     With settle_s (and stop_at_rest), also stop once the deposit has settled: its front
     and its top (highest particle) each moved less than SETTLE_DX dx over the last
     settle_s seconds. "stopped" says which. on_chunk(t, front, speed, positions) is called
-    after each chunk (progress records of long runs)."""
+    after each chunk (progress records of long runs). With `checkpoint` (a path), the run
+    writes its state there after a chunk once checkpoint_every_s wall seconds have passed
+    since the last, and a run that finds one goes on from it (sph_core.checkpoint);
+    wall_s then counts the earlier runs' stepping too."""
     s = Solver(scene)
     p = s.particles
     up = scene.dim - 1
@@ -115,6 +122,13 @@ def collapse(scene, t_end: float, stop_at_rest: bool, progress: bool,
     stopped = "end time"
     rho_dev = 0.0
     stable = True
+    wall_before = 0.0
+    if checkpoint is not None and Path(checkpoint).exists():
+        r = read_checkpoint(checkpoint, s)
+        times, front, speed, top = (list(r[k]) for k in ("times", "front", "speed", "top"))
+        rho_dev, wall_before = float(r["rho_dev"][0]), float(r["wall_s"][0])
+        print(f"{checkpoint}: going on from t = {s.t:.4g} s, step {s.steps}")
+    last_write = time.perf_counter()
 
     def sample():
         fl = p.group < 0
@@ -123,7 +137,8 @@ def collapse(scene, t_end: float, stop_at_rest: bool, progress: bool,
         top.append(float(p.pos[fl, up].max()))
         return fl
 
-    sample()
+    if not front:
+        sample()
     with Stopwatch() as sw:
         while s.t < t_end - 1e-12:
             s.advance_to(min(s.t + CHUNK, t_end))
@@ -133,6 +148,10 @@ def collapse(scene, t_end: float, stop_at_rest: bool, progress: bool,
                 stable = False
                 break
             rho_dev = max(rho_dev, float(np.abs(p.rho[fl] / s.eos.rho0[p.mat[fl]] - 1).max()))
+            if checkpoint is not None and time.perf_counter() - last_write >= checkpoint_every_s:
+                write_checkpoint(checkpoint, s, {"times": times, "front": front, "speed": speed, "top": top,
+                                                 "rho_dev": [rho_dev], "wall_s": [wall_before + sw.elapsed()]})
+                last_write = time.perf_counter()
             if on_chunk is not None:
                 on_chunk(s.t, front[-1], speed[-1], p.pos[fl])
             if progress:
@@ -153,7 +172,7 @@ def collapse(scene, t_end: float, stop_at_rest: bool, progress: bool,
         print()
     fl = p.group < 0
     return {"solver": s, "times": np.array(times), "front": np.array(front), "stopped": stopped,
-            "speed": np.array(speed), "stable": stable, "wall_s": sw.seconds,
+            "speed": np.array(speed), "stable": stable, "wall_s": wall_before + sw.seconds,
             "rho_dev_max": rho_dev, "min_z": float(p.pos[fl, up].min()),
             "pos": p.pos[fl].copy()}
 

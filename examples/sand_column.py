@@ -5,7 +5,9 @@ rho = 1600 kg/m^3, friction angle 45 deg, mu_max = 12 kPa s, dx = 0.005 m (6 x 6
 720 particles), standing on a fixed floor (three layers of wall particles of the same sand,
 so the floor is rough, 2 W x 2 W wide) with nothing around it. It collapses under gravity
 until it comes to rest (peak speed below 2 % of sqrt(g H0)), run at the seed's dx and at
-dx / 2 (the default runs both).
+dx / 2 (the default runs both). Each run keeps its figures and deposit in the output folder
+(run_dx<dx>.json, deposit_dx<dx>.npz); the report covers every run found there, so the
+resolutions may be run one at a time (--dx 0.0025 on its own).
 
 Reported for each run, from the particles at rest:
 - runout R: the largest horizontal distance of a soil particle centre from the column's axis,
@@ -28,12 +30,13 @@ the particles' worth of column.
 from __future__ import annotations
 
 import csv
+import json
 import math
 from pathlib import Path
 
 import numpy as np
 
-from examples._common import pyplot, reference_dir, save_figure
+from examples._common import load_run_files, pyplot, reference_dir, save_figure, save_run_files
 from examples.granular_collapse import G, REST, collapse, flank_angle
 from sph_core.output import RunWriter, atomic_write_json
 from sph_core.scene import scene_from_dict
@@ -98,19 +101,27 @@ def laws() -> dict:
             and r["quantity"] in ("runout_R_inf", "final_height_H_inf")}
 
 
+def checkpoint_path(out: Path, dx: float) -> Path:
+    return out / f"checkpoint_dx{dx:g}.h5"
+
+
 def one_run(dx: float, end_time: float, progress: bool, out: Path) -> dict:
     """One collapse; every PROGRESS_S of simulated time the deposit's figures so far go to
-    out/progress_dx<dx>.json (a long run that is stopped keeps them)."""
+    out/progress_dx<dx>.json, and every few minutes of wall time its state to
+    out/checkpoint_dx<dx>.h5: a run that is stopped goes on from there when started again
+    (the checkpoint is removed once the run is saved)."""
     scene = scene_from_dict(scene_dict(dx, end_time), f"sand_column dx={dx}")
-    history = []
+    checkpoint = checkpoint_path(out, dx)
+    progress_file = out / f"progress_dx{dx:g}.json"
+    history = json.loads(progress_file.read_text()) if checkpoint.exists() and progress_file.exists() else []
 
     def record(t, front, speed, pos):
         if t + 1e-9 >= PROGRESS_S * (len(history) + 1):
             history.append({"t": t, "runout_m": front, "max_speed": speed, **deposit(pos, dx)})
-            atomic_write_json(out / f"progress_dx{dx:g}.json", history)
+            atomic_write_json(progress_file, history)
 
     r = collapse(scene, end_time, True, progress, height=H0, front_of=radial_front, settle_s=SETTLE_S,
-                 on_chunk=record)
+                 on_chunk=record, checkpoint=checkpoint)
     s = r["solver"]
     pos = r["pos"]
     speed_ratio = float(r["speed"][-1] / math.sqrt(G * H0))
@@ -129,17 +140,18 @@ def run(dx: float | None = None, out: str | Path = "runs/validate/sand_column",
         progress: bool = True, end_time: float = END) -> dict:
     out = Path(out)
     dxs = [dx] if dx else list(DXS)
-    runs = []
-    for d in sorted(dxs, reverse=True):  # coarse first; each run's figures kept as it ends
-        runs.append(one_run(d, end_time, progress, out))
-        atomic_write_json(out / f"run_dx{d:g}.json", public(runs[-1]))
+    fresh = {}
+    for d in sorted(dxs, reverse=True):  # coarse first; each run kept as it ends
+        fresh[d] = one_run(d, end_time, progress, out)
+        save_run(fresh[d], out)
+        checkpoint_path(out, d).unlink(missing_ok=True)
     try:
         law = laws()
     except FileNotFoundError:
         law = {}
-    finest = runs[-1]
-    writer = RunWriter(out, "sand_column")
-    writer.snapshot(finest["_solver"])
+    runs = load_runs(out)
+    if runs[-1]["dx"] in fresh:  # the finest run's particles (an earlier one's are there already)
+        RunWriter(out, "sand_column").snapshot(fresh[runs[-1]["dx"]]["_solver"])
     plot(runs, law, out)
     runs_ = [public(r) for r in runs]
     result = {"case": "sand_column", **runs_[-1], "runout_law_m": law.get("lube2004_runout_high", math.nan),
@@ -152,6 +164,20 @@ def run(dx: float | None = None, out: str | Path = "runs/validate/sand_column",
 
 def public(r: dict) -> dict:
     return {k: v for k, v in r.items() if not k.startswith("_")}
+
+
+def save_run(r: dict, out: Path) -> None:
+    save_run_files(out / f"run_dx{r['dx']:g}.json", public(r), out / f"deposit_dx{r['dx']:g}.npz",
+                   {"pos": r["_pos"], "times": r["_times"], "front": r["_front"]})
+
+
+def load_runs(out: Path) -> list[dict]:
+    """Every finished run in `out`, from this or an earlier invocation, coarse to fine."""
+    runs = []
+    for f in out.glob("run_dx*.json"):
+        r, a = load_run_files(f, f.with_name(f"deposit_{f.stem[4:]}.npz"))
+        runs.append({**r, "_pos": a["pos"], "_times": a["times"], "_front": a["front"]})
+    return sorted(runs, key=lambda r: -r["dx"])
 
 
 def plot(runs: list[dict], law: dict, out: Path) -> None:

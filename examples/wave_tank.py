@@ -27,15 +27,14 @@ to the measured signal over the window (amplitude and period are theory's).
 from __future__ import annotations
 
 import cmath
-import json
 import math
 from pathlib import Path
 
 import numpy as np
 
 from coupling.cosim import cosim_from_dict, run_cosim
-from examples._common import Stopwatch, pyplot, save_figure
-from sph_core.output import atomic_path_write, atomic_write_json
+from examples._common import Stopwatch, load_run_files, pyplot, save_figure, save_run_files
+from sph_core.output import atomic_write_json
 from sph_core.schema import SceneError, read_toml
 from waves.dispersion import group_velocity
 from waves.paddle import half_cosine_ramp
@@ -153,22 +152,16 @@ def plot(runs: list[dict], out: Path) -> list[str]:
 def save_run(r: dict, folder: Path) -> None:
     """A finished run's figures (result.json) and gauge signals (gauge.npz) in its own folder."""
     t, eta, theory = r["_series"]
-
-    def write(path):
-        with open(path, "wb") as f:
-            np.savez(f, t=t, eta=eta, theory=theory)
-
-    atomic_path_write(folder / "gauge.npz", write)
-    atomic_write_json(folder / "result.json", {k: v for k, v in r.items() if k != "_series"})
+    save_run_files(folder / "result.json", {k: v for k, v in r.items() if k != "_series"},
+                   folder / "gauge.npz", {"t": t, "eta": eta, "theory": theory})
 
 
 def load_runs(out: Path) -> list[dict]:
     """Every finished run under `out`, from this or an earlier invocation, coarse to fine."""
     runs = []
     for f in sorted(out.glob("*_dx*/result.json")):
-        r = json.loads(f.read_text())
-        with np.load(f.parent / "gauge.npz") as g:
-            r["_series"] = (g["t"], g["eta"], g["theory"])
+        r, g = load_run_files(f, f.parent / "gauge.npz")
+        r["_series"] = (g["t"], g["eta"], g["theory"])
         runs.append(r)
     order = list(WAVES)
     return sorted(runs, key=lambda r: (-r["dx"], order.index(r["name"])))

@@ -1,25 +1,38 @@
 """`kolk bench`: particle-steps per second of a 2D dam break (seed sec. 3.1 geometry), a 3D
-dam break or the Louvain erosional dam break (sec. 3.4, water on a soil bed, all soil effects),
-refined to the requested particle count, with any effect switched off; `shares` times each
-effect. Run as `python -m sph_core.bench '{json kwargs}'` it prints one bench() as JSON (the
-suite runs each point in its own process, so memory and compile time are the point's own)."""
+dam break, the Louvain erosional dam break (sec. 3.4, water on a soil bed, all soil effects)
+or the wave tank at rest (sec. 4.2, scenes/wave_tank/tank.toml with its effects: density
+diffusion, gradient correction, damping zone), refined to the requested particle count, with
+any effect switched off; `shares` times each effect. Run as
+`python -m sph_core.bench '{json kwargs}'` it prints one bench() as JSON (the suite runs each
+point in its own process, so memory and compile time are the point's own)."""
 from __future__ import annotations
 
 import math
 import time
+from dataclasses import replace
+from pathlib import Path
 
 import numba
 
 from sph_core.cases import (A, LOUVAIN_BED, LOUVAIN_EFFECTS, LOUVAIN_WATER, dambreak3d_dict, dambreak_dict,
                             louvain_dict)
+from sph_core.particles import block_positions
 from sph_core.runlog import peak_rss_bytes
-from sph_core.scene import NEEDS, WALL_LAYERS, scene_from_dict
+from sph_core.scene import NEEDS, WALL_LAYERS, load_scene, scene_from_dict
 from sph_core.solver import Solver
 
-CASES = ("dambreak", "dambreak3d", "louvain")
+CASES = ("dambreak", "dambreak3d", "louvain", "wavetank")
 WATER = ("gravity", "viscosity", "xsph")
-EFFECTS = {"dambreak": WATER, "dambreak3d": WATER, "louvain": LOUVAIN_EFFECTS}
-NAMES = {"dambreak": "2D dam break", "dambreak3d": "3D dam break", "louvain": "2D Louvain erosional dam break"}
+WAVE_TANK = Path(__file__).resolve().parents[1] / "scenes" / "wave_tank" / "tank.toml"
+NAMES = {"dambreak": "2D dam break", "dambreak3d": "3D dam break", "louvain": "2D Louvain erosional dam break",
+         "wavetank": "2D wave tank at rest"}
+
+
+def case_effects(case: str) -> tuple:
+    """The effects a case runs with when none is switched off."""
+    if case == "wavetank":
+        return tuple(load_scene(WAVE_TANK).effects)
+    return LOUVAIN_EFFECTS if case == "louvain" else WATER
 
 
 def _extent(case: str) -> tuple[int, float, float]:
@@ -34,7 +47,11 @@ def _extent(case: str) -> tuple[int, float, float]:
 
 def _spacing(case: str, particles: int) -> float:
     """dx giving about `particles` particles: fluid volume / dx^dim plus walls WALL_LAYERS
-    thick, solved by bisection (the count falls monotonically with dx)."""
+    thick, solved by bisection (the count falls monotonically with dx). The wave tank's walls
+    are blocks of their own thickness: its count at the scene's dx scales as 1 / dx^2."""
+    if case == "wavetank":
+        scene = load_scene(WAVE_TANK)
+        return scene.dx * math.sqrt(sum(len(block_positions(scene, b)) for b in scene.blocks) / particles)
     dim, volume, area = _extent(case)
     lo, hi = 1e-7, 1.0
     for _ in range(100):
@@ -46,7 +63,7 @@ def _spacing(case: str, particles: int) -> float:
 
 def effects_without(case: str, off: str) -> list[str]:
     """The case's effects less those named in `off` (comma-separated) and those that need them."""
-    effects = list(EFFECTS[case])
+    effects = list(case_effects(case))
     for name in filter(None, (x.strip() for x in off.split(","))):
         if name not in effects:
             raise ValueError(f"--off: unknown effect {name!r} for {case} (known: {', '.join(effects)})")
@@ -55,6 +72,9 @@ def effects_without(case: str, off: str) -> list[str]:
 
 
 def _solver(case: str, dx: float, effects: list[str]) -> Solver:
+    if case == "wavetank":  # the flap, driven from outside in the validation, stays at rest
+        scene = load_scene(WAVE_TANK).with_overrides(dx=dx)
+        return Solver(replace(scene, effects={k: v for k, v in scene.effects.items() if k in effects}))
     if case == "louvain":
         return Solver(scene_from_dict(louvain_dict(dx, effects)))
     build = dambreak_dict if case == "dambreak" else dambreak3d_dict
@@ -77,10 +97,10 @@ def warmed_solver(case: str, particles: int, off: str = "", threads: int | None 
 def bench(particles: int = 20000, off: str = "", threads: int | None = None, sim_time: float | None = None,
           warmup_steps: int = 5, case: str = "dambreak", steps: int | None = None) -> dict:
     """Step for sim_time (default 0.02 s for the 2D dam break) or a fixed number of steps (the
-    default for the Louvain case, whose viscous time step is about 1e-5 s, and for the 3D dam
-    break). baseline_rss_bytes: the process's peak memory before the solver is built."""
+    default for the Louvain case, whose viscous time step is about 1e-5 s, the wave tank and
+    the 3D dam break). baseline_rss_bytes: the process's peak memory before the solver is built."""
     if sim_time is None and steps is None:
-        sim_time, steps = (0.02, None) if case == "dambreak" else (None, 200 if case == "louvain" else 50)
+        sim_time, steps = (0.02, None) if case == "dambreak" else (None, 50 if case == "dambreak3d" else 200)
     baseline = peak_rss_bytes()
     t0 = time.perf_counter()
     solver = warmed_solver(case, particles, off, threads, warmup_steps)

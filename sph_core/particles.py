@@ -35,7 +35,8 @@ class Particles:
         return self.rho.size
 
 
-def _block_positions(scene: Scene, b) -> np.ndarray:
+def block_positions(scene: Scene, b) -> np.ndarray:
+    """Particle centres of block b at the scene's dx (3 columns)."""
     p, dx = b.params, scene.dx
     if b.kind == "box":
         return geometry.box(p["min"], p["max"], dx)
@@ -65,7 +66,7 @@ def build_particles(scene: Scene, rho0: np.ndarray, groups: list[str]) -> Partic
     fluid not overlapping walls."""
     pos, vel, mat, grp, blk = [], [], [], [], []
     for b in scene.blocks:
-        p = _block_positions(scene, b)
+        p = block_positions(scene, b)
         if p.shape[0] == 0:
             raise SceneError(f"{scene.source}: {b.key}: block holds no particle at dx = {scene.dx}")
         lo, hi = (np.asarray(v) for v in scene.domain)

@@ -160,3 +160,17 @@ def test_study_accuracy_orders_of_the_ship_ode_and_the_coupling_step(tmp_path, c
     assert (tmp_path / "accuracy.png").stat().st_size > 10_000
     assert main(["study", "accuracy", "--cases", "tide"]) == 2
     assert "no case tide" in capsys.readouterr().err
+
+
+def test_bench_wave_tank_runs_its_scenes_effects_and_can_drop_the_gradient_correction(capsys):
+    from sph_core.bench import case_effects
+
+    assert "gradient_correction" in case_effects("wavetank")
+    assert main(["bench", "--case", "wavetank", "--particles", "3000", "--steps", "2", "--json"]) == 0
+    r = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert r["effects"] == sorted(case_effects("wavetank")) and r["steps"] == 2
+    assert 2700 < r["particles"] < 3300  # the count scales as 1 / dx^2 from the scene's own
+    assert main(["bench", "--case", "wavetank", "--particles", "3000", "--steps", "2", "--off",
+                 "gradient_correction", "--json"]) == 0
+    r = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert "gradient_correction" not in r["effects"] and "damping" in r["effects"]

@@ -56,4 +56,7 @@ def test_coarse_3d_column_collapses_stably_and_spreads(tmp_path):
     assert r["min_z_m"] > -0.005  # above the centres of the floor's first layer (z = -dx/2)
     saved = json.loads((tmp_path / "run_dx0.01.json").read_text())
     assert saved["steps"] == r["steps"] > 1000
+    (kept,) = sand_column.load_runs(tmp_path)  # what a later --dx run's report reads back
+    assert kept["runout_m"] == r["runout_m"] and kept["_pos"].shape == (r["soil_particles"], 3)
+    assert kept["_front"][-1] == kept["runout_m"] and len(kept["_times"]) == len(kept["_front"])
     assert (tmp_path / "sand_column.png").stat().st_size > 10_000
