@@ -59,12 +59,15 @@ def cmd_run(args) -> int:
     from sph_core.scene import load_scene
 
     if _is_coupled(args.scene):
+        if args.resume:
+            raise SceneError(f"{args.scene}: --resume: a coupled scene cannot resume yet (its components' "
+                             "states are not checkpointed)")
         return cmd_run_coupled(args)
     scene = load_scene(args.scene).with_overrides(dx=args.dx, end_time=args.until, vtk=args.vtk or None)
     if args.steps is not None and args.steps < 1:
         raise SceneError(f"{args.scene}: --steps = {args.steps}: must be >= 1")
     out = args.out or Path("runs") / scene.name
-    summary = run_scene(scene, out, max_steps=args.steps, progress=not args.quiet)
+    summary = run_scene(scene, out, max_steps=args.steps, progress=not args.quiet, resume=args.resume)
     return _print_result(args, summary, lambda r: (
         f"{r['particles']} particles, {r['steps']} steps to t = {r['sim_time']:.4g} s in {r['wall_s']:.1f} s "
         f"({r['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s); output in {out}"))
@@ -147,6 +150,8 @@ def parser() -> argparse.ArgumentParser:
     r.add_argument("--json", action="store_true", help="print the summary as JSON on the last line")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     r.add_argument("--vtk", action="store_true", help="also write snapshots as ParaView files (a plain scene)")
+    r.add_argument("--resume", action="store_true", help="go on from the checkpoint that a run of the same scene "
+                   "left in --out at its latest snapshot (a plain scene; --until may extend it)")
     r.set_defaults(handler=cmd_run)
 
     v = sub.add_parser("validate", help="run a validation case against its reference")

@@ -25,7 +25,8 @@ def fingerprint(scene: Scene) -> str:
 
 
 def write_checkpoint(path: Path, solver, records: dict) -> None:
-    """The solver's state and `records` (name -> numbers) to `path`, atomically."""
+    """The solver's state and `records` (name -> numbers; a name may hold "/") to `path`,
+    atomically."""
     state = solver.save_state()
     data = {f"state/{k}": v for k, v in state.items() if k not in SCALARS}
     data.update({f"records/{k}": np.asarray(v, dtype=float) for k, v in records.items()})
@@ -42,6 +43,9 @@ def read_checkpoint(path: Path, solver) -> dict:
                              f"(dx = {solver.scene.dx}); remove it to start afresh")
         state = {k: f["state"][k][()] for k in f["state"]}
         state.update({k: f.attrs[k].item() for k in SCALARS})
-        records = {k: f["records"][k][()] for k in f.get("records", {})}
+        records = {}
+        if "records" in f:
+            f["records"].visititems(lambda name, x: records.update({name: x[()]}) if isinstance(x, h5py.Dataset)
+                                    else None)
     solver.restore_state(state)
     return records

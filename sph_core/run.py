@@ -8,15 +8,18 @@ from pathlib import Path
 
 from tqdm import tqdm
 
+from sph_core.checkpoint import read_checkpoint, write_checkpoint
 from sph_core.monitors import Monitors
 from sph_core.output import RunWriter, atomic_write_json
 from sph_core.runlog import RunLog, peak_rss_bytes
 from sph_core.scene import Scene
+from sph_core.schema import SceneError
 from sph_core.solver import Solver
 
 SNAPSHOTS_PER_RUN = 10  # default snapshot count when a scene gives no interval
 SAMPLES_PER_RUN = 400  # default monitor sample count
 SAME_TIME = 1e-9  # times closer than this fraction of end_time are one output time
+CHECKPOINT = "checkpoint.h5"  # in the output folder: the state at the latest snapshot
 
 
 class SimulationError(RuntimeError):
@@ -24,17 +27,23 @@ class SimulationError(RuntimeError):
 
 
 def run_scene(scene: Scene, out: str | Path, *, max_steps: int | None = None,
-              progress: bool = True, solver: Solver | None = None) -> dict:
+              progress: bool = True, solver: Solver | None = None, resume: bool = False) -> dict:
     """Run `scene` to its end_time (or max_steps steps) writing to `out`; returns the
-    summary also saved as out/run.json."""
+    summary also saved as out/run.json. At every snapshot the state goes to out/checkpoint.h5
+    too; with `resume` the run goes on from there (same scene, a later end time allowed), its
+    time series and snapshots continued, bit for bit as if it had not stopped."""
     t_start = time.perf_counter()
-    solver = solver or Solver(scene)
-    t_built = time.perf_counter()
     out = Path(out)
-    log = RunLog(out, scene.source)
+    checkpoint = out / CHECKPOINT
+    if resume and not checkpoint.is_file():
+        raise SceneError(f"{out}: --resume: no {CHECKPOINT} there (a run writes it at each snapshot)")
+    solver = solver or Solver(scene)
+    monitors = Monitors(solver)  # at the start's state: scour is measured from the start's bed
+    records = read_checkpoint(checkpoint, solver) if resume else None
+    t_built = time.perf_counter()
+    log = RunLog(out, scene.source, append=resume)
     log.info("built %d particles in %.2f s; effects: %s", solver.particles.n, t_built - t_start,
              ", ".join(scene.effects) or "none")
-    monitors = Monitors(solver)
     writer = RunWriter(out, scene.name, monitors.units())
     t_end = scene.end_time
     snap_dt = scene.snapshot_interval or t_end / SNAPSHOTS_PER_RUN
@@ -47,9 +56,15 @@ def run_scene(scene: Scene, out: str | Path, *, max_steps: int | None = None,
     bar = tqdm(total=t_end, unit="s", disable=not progress, file=sys.stderr, mininterval=0.5,
                bar_format="{l_bar}{bar}| {n:.4g}/{total:.4g} s [{elapsed}<{remaining}{postfix}]")
     last_dt = solver.stable_dt()
-    writer.sample(solver.t, monitors.values(last_dt))
-    writer.snapshot(solver)
-    k_snap = k_mon = 1  # output times are k * interval, not sums of intervals (no drift)
+    if records is None:
+        writer.sample(solver.t, monitors.values(last_dt))
+        writer.snapshot(solver)
+        k_snap = k_mon = 1  # output times are k * interval, not sums of intervals (no drift)
+    else:
+        k_snap, k_mon = writer.restore(records)
+        summary["resumed_from"] = solver.t
+        log.info("resumed from %s at t = %.6g s, step %d", checkpoint, solver.t, solver.steps)
+        bar.update(solver.t)
     t_loop = time.perf_counter()
     steps0 = solver.steps
     try:
@@ -73,6 +88,7 @@ def run_scene(scene: Scene, out: str | Path, *, max_steps: int | None = None,
                 writer.flush()
                 while solver.t >= k_snap * snap_dt - SAME_TIME * t_end:
                     k_snap += 1
+                write_checkpoint(checkpoint, solver, writer.records(k_snap, k_mon))
                 log.info("t = %.6g s, %d steps, dt = %.3g s, wall %.1f s", solver.t, solver.steps - steps0,
                          last_dt, time.perf_counter() - t_loop)
             wall = time.perf_counter() - t_loop

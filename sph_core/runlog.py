@@ -30,7 +30,8 @@ def versions() -> dict:
 class RunLog:
     """Lines written and flushed one by one to <out>/run.log (a run that fails keeps its log)."""
 
-    def __init__(self, out: str | Path, scene_source: str):
+    def __init__(self, out: str | Path, scene_source: str, append: bool = False):
+        """append: go on with the log of a run that is resumed."""
         import numba
 
         path = Path(out) / LOG_NAME
@@ -38,7 +39,7 @@ class RunLog:
         self._logger = logging.getLogger(f"kolk.run.{id(self)}")
         self._logger.propagate = False
         self._logger.setLevel(logging.INFO)
-        self._handler = logging.FileHandler(path, mode="w", encoding="utf-8")
+        self._handler = logging.FileHandler(path, mode="a" if append else "w", encoding="utf-8")
         self._handler.setFormatter(logging.Formatter("%(asctime)s %(message)s"))
         self._logger.addHandler(self._handler)
         self.info("command: %s", " ".join(sys.argv))

@@ -1,15 +1,23 @@
 """Checkpoints on disk (sph_core/checkpoint.py): a run restored from one goes on bit for bit as
-the run that wrote it, on another thread count too, and a checkpoint of another scene is refused."""
+the run that wrote it, on another thread count too (the solver, the sand column's collapse,
+`kolk run --resume`), and a checkpoint of another scene is refused."""
+from pathlib import Path
+
+import h5py
 import numba
 import numpy as np
 import pytest
 
 from examples import granular_collapse
-from sph_core.cases import louvain_dict
+from sph_core.cases import dambreak_dict, louvain_dict
 from sph_core.checkpoint import read_checkpoint, write_checkpoint
+from sph_core.output import read_timeseries
+from sph_core.run import run_scene
 from sph_core.scene import scene_from_dict
 from sph_core.schema import SceneError
 from sph_core.solver import Solver
+
+SCENES = Path(__file__).resolve().parents[1] / "scenes"
 
 
 def test_a_restored_water_and_soil_run_goes_on_bit_for_bit_on_one_thread(tmp_path):
@@ -58,3 +66,34 @@ def test_a_collapse_stopped_and_started_again_ends_as_one_that_ran_through(tmp_p
     assert np.array_equal(again["times"], through["times"]) and np.array_equal(again["front"], through["front"])
     assert np.array_equal(again["pos"], through["pos"])
     assert again["wall_s"] > first["wall_s"]
+
+
+def dambreak_scene(end_time: float):
+    d = dambreak_dict(0.02, {"gravity": {}, "viscosity": {}, "xsph": {}}, end_time)
+    d["output"] = {"snapshot_interval": 0.02, "monitor_interval": 0.01}
+    d["monitors"] = [{"name": "front", "kind": "extent", "material": "water", "axis": 0}]
+    return scene_from_dict(d, "dambreak")
+
+
+def test_kolk_run_resumed_from_its_checkpoint_writes_what_one_run_through_writes(tmp_path):
+    through = run_scene(dambreak_scene(0.1), tmp_path / "through", progress=False)
+    run_scene(dambreak_scene(0.04), tmp_path / "split", progress=False)
+    again = run_scene(dambreak_scene(0.1), tmp_path / "split", progress=False, resume=True)
+    assert again["resumed_from"] == 0.04 and again["steps"] < through["steps"]
+    a, b = (read_timeseries(tmp_path / d / "timeseries.h5") for d in ("through", "split"))
+    assert a.keys() == b.keys() and all(np.array_equal(a[k], b[k]) for k in a)
+    snaps = sorted((tmp_path / "split" / "snapshots").glob("*.h5"))
+    assert [f.name for f in snaps] == [f.name for f in sorted((tmp_path / "through" / "snapshots").glob("*.h5"))]
+    with h5py.File(snaps[-1]) as f, h5py.File(tmp_path / "through" / "snapshots" / snaps[-1].name) as g:
+        assert f.attrs["time"] == g.attrs["time"] == 0.1
+        assert np.array_equal(f["position"][()], g["position"][()])
+    assert "resumed from" in (tmp_path / "split" / "run.log").read_text()
+
+
+def test_resume_without_a_checkpoint_or_of_a_coupled_scene_is_an_error(tmp_path, capsys):
+    from coupling.cli import main
+
+    assert main(["run", str(SCENES / "dambreak_2d.toml"), "--out", str(tmp_path), "--resume"]) == 2
+    assert f"{tmp_path}: --resume: no checkpoint.h5 there" in capsys.readouterr().err
+    assert main(["run", str(SCENES.parent / "tests" / "data" / "ship_piston.toml"), "--resume"]) == 2
+    assert "a coupled scene cannot resume yet" in capsys.readouterr().err
