@@ -97,21 +97,20 @@ class RunWriter:
         for k, v in values.items():
             self.series.setdefault(k, []).append(v)
 
-    def records(self, k_snap: int, k_mon: int) -> dict:
+    def records(self) -> dict:
         """What a resumed run needs of the writer (sph_core.checkpoint records): the time series,
-        the snapshot count and times of the ParaView files, and the next output counters."""
-        return {**{f"series/{k}": v for k, v in self.series.items()},
+        the snapshot count and the ParaView files' times and snapshot numbers."""
+        return {**{f"series/{k}": v for k, v in self.series.items()}, "snapshots": [self.n_snapshots],
                 "vtk_times": [t for t, _ in self.vtk_entries],
-                "counters": [self.n_snapshots, k_snap, k_mon]}
+                "vtk_snapshots": [int(Path(f).stem[len("snap_"):]) for _, f in self.vtk_entries]}
 
-    def restore(self, records: dict) -> tuple[int, int]:
-        """The writer as records() saw it; returns the next output counters (k_snap, k_mon)."""
+    def restore(self, records: dict) -> None:
+        """The writer as records() saw it."""
         self.series = {k[len("series/"):]: list(v) for k, v in records.items() if k.startswith("series/")}
-        n, k_snap, k_mon = (int(x) for x in records["counters"])
-        self.n_snapshots = n
+        self.n_snapshots = int(records["snapshots"][0])
         self.last_time = self.series["time"][-1]
-        self.vtk_entries = [(t, f"vtk/snap_{k:05d}.vtp") for k, t in enumerate(records["vtk_times"])]
-        return k_snap, k_mon
+        self.vtk_entries = [(t, f"vtk/snap_{int(k):05d}.vtp")
+                            for t, k in zip(records["vtk_times"], records["vtk_snapshots"])]
 
     def flush(self) -> None:
         data = {k: np.asarray(v, dtype=np.float64) for k, v in self.series.items()}

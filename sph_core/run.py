@@ -26,6 +26,13 @@ class SimulationError(RuntimeError):
     """The state became non-finite; outputs written so far are kept."""
 
 
+def next_output(k: int, t: float, interval: float, t_end: float) -> int:
+    """The first k' >= k whose output time k' * interval lies after t (up to round-off)."""
+    while t >= k * interval - SAME_TIME * t_end:
+        k += 1
+    return k
+
+
 def run_scene(scene: Scene, out: str | Path, *, max_steps: int | None = None,
               progress: bool = True, solver: Solver | None = None, resume: bool = False) -> dict:
     """Run `scene` to its end_time (or max_steps steps) writing to `out`; returns the
@@ -56,12 +63,13 @@ def run_scene(scene: Scene, out: str | Path, *, max_steps: int | None = None,
     bar = tqdm(total=t_end, unit="s", disable=not progress, file=sys.stderr, mininterval=0.5,
                bar_format="{l_bar}{bar}| {n:.4g}/{total:.4g} s [{elapsed}<{remaining}{postfix}]")
     last_dt = solver.stable_dt()
+    k_snap = k_mon = 1  # output times are k * interval, not sums of intervals (no drift)
     if records is None:
         writer.sample(solver.t, monitors.values(last_dt))
         writer.snapshot(solver)
-        k_snap = k_mon = 1  # output times are k * interval, not sums of intervals (no drift)
     else:
-        k_snap, k_mon = writer.restore(records)
+        writer.restore(records)
+        k_snap, k_mon = (next_output(1, solver.t, dt, t_end) for dt in (snap_dt, mon_dt))
         summary["resumed_from"] = solver.t
         log.info("resumed from %s at t = %.6g s, step %d", checkpoint, solver.t, solver.steps)
         bar.update(solver.t)
@@ -81,14 +89,12 @@ def run_scene(scene: Scene, out: str | Path, *, max_steps: int | None = None,
             if not math.isfinite(values["kinetic_energy"]):
                 raise SimulationError(f"{scene.source}: non-finite state at t = {solver.t:.6g} s, "
                                       f"step {solver.steps}")
-            while solver.t >= k_mon * mon_dt - SAME_TIME * t_end:
-                k_mon += 1
+            k_mon = next_output(k_mon, solver.t, mon_dt, t_end)
             if solver.t >= next_snap - SAME_TIME * t_end or solver.t >= t_end:
                 writer.snapshot(solver)
                 writer.flush()
-                while solver.t >= k_snap * snap_dt - SAME_TIME * t_end:
-                    k_snap += 1
-                write_checkpoint(checkpoint, solver, writer.records(k_snap, k_mon))
+                k_snap = next_output(k_snap, solver.t, snap_dt, t_end)
+                write_checkpoint(checkpoint, solver, writer.records())
                 log.info("t = %.6g s, %d steps, dt = %.3g s, wall %.1f s", solver.t, solver.steps - steps0,
                          last_dt, time.perf_counter() - t_loop)
             wall = time.perf_counter() - t_loop

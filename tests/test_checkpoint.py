@@ -70,7 +70,7 @@ def test_a_collapse_stopped_and_started_again_ends_as_one_that_ran_through(tmp_p
 
 def dambreak_scene(end_time: float):
     d = dambreak_dict(0.02, {"gravity": {}, "viscosity": {}, "xsph": {}}, end_time)
-    d["output"] = {"snapshot_interval": 0.02, "monitor_interval": 0.01}
+    d["output"] = {"snapshot_interval": 0.02, "monitor_interval": 0.01, "vtk": True}
     d["monitors"] = [{"name": "front", "kind": "extent", "material": "water", "axis": 0}]
     return scene_from_dict(d, "dambreak")
 
@@ -88,6 +88,8 @@ def test_kolk_run_resumed_from_its_checkpoint_writes_what_one_run_through_writes
         assert f.attrs["time"] == g.attrs["time"] == 0.1
         assert np.array_equal(f["position"][()], g["position"][()])
     assert "resumed from" in (tmp_path / "split" / "run.log").read_text()
+    pvd = [(tmp_path / d / "particles.pvd").read_text() for d in ("through", "split")]
+    assert pvd[0] == pvd[1] and pvd[0].count("<DataSet") == 6
 
 
 def test_resume_without_a_checkpoint_or_of_a_coupled_scene_is_an_error(tmp_path, capsys):
