@@ -89,6 +89,7 @@ class Source:
     direction: tuple  # unit vector of the jet
     speed: float = 0.0  # initial jet speed [m/s], usually set by the coupling
     group: str | None = None  # wall group whose translation the region follows
+    edge: float = 0.0  # width of the band across the faces where the jet blends in [spacings]
 
 
 @dataclass(frozen=True)
@@ -346,7 +347,7 @@ def _source(t: Table, dim: int, groups: set) -> Source:
     if group is not None and group not in groups:
         raise t.fail("group", group, f"no block has wall = {group!r}")
     src = Source(t.string("name"), _pad(lo, dim), _pad(hi, dim), _pad([x / norm for x in d], dim),
-                 t.number("speed", 0.0), group)
+                 t.number("speed", 0.0), group, t.number("edge", 0.0, min=0.0))
     t.done()
     return src
 

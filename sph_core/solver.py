@@ -201,6 +201,7 @@ class Solver:
         self.source_upper0 = np.array([x.upper for x in src], dtype=np.float64).reshape(-1, 3)
         self.source_direction = np.array([x.direction for x in src], dtype=np.float64).reshape(-1, 3)
         self.source_speed = np.array([x.speed for x in src], dtype=np.float64)
+        self.source_edge = np.array([x.edge * self.scene.dx for x in src], dtype=np.float64)
         self.source_group = [None if x.group is None else self.groups.index(x.group) for x in src]
 
     def set_source_speed(self, name: str, speed: float) -> None:
@@ -213,7 +214,8 @@ class Solver:
         shift = np.array([self.disp[g] if g is not None else np.zeros(3) for g in self.source_group])
         p = self.particles
         impose_jets(p.pos, p.vel, self.acc, p.group, self.source_lower0 + shift,
-                    self.source_upper0 + shift, self.source_direction * self.source_speed[:, None])
+                    self.source_upper0 + shift, self.source_direction * self.source_speed[:, None],
+                    self.source_edge)
 
     def save_state(self) -> dict:
         """A copy of everything the next steps depend on, for restore_state."""

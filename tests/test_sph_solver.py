@@ -96,6 +96,25 @@ def test_jet_source_brings_fluid_to_the_jet_velocity():
         s.set_source_speed("bow", 1.0)
 
 
+def test_a_source_with_an_edge_band_blends_its_jet_in_across_its_faces():
+    from sph_core.sources import impose_jets, jet_weight
+
+    assert jet_weight(0.0, 0.0) == 1.0 and jet_weight(-1e-9, 0.0) == 0.0  # sharp: the seed's region
+    assert jet_weight(0.0, 0.08) == 0.5 and jet_weight(-0.04, 0.08) == 0.0 and jet_weight(0.04, 0.08) == 1.0
+    assert 0.5 < jet_weight(0.02, 0.08) < 1.0 and jet_weight(0.02, 0.08) + jet_weight(-0.02, 0.08) == 1.0
+    # a row of particles across the 2D region 0 < x < 1 (z is not one of its axes), dx = 0.04, band 0.08
+    x = np.arange(-0.1, 1.1, 0.04) + 0.02
+    pos = np.zeros((x.size, 3))
+    pos[:, 0] = x
+    vel, acc = np.zeros_like(pos), np.ones_like(pos)
+    lo, hi = np.array([[0.0, -1.0, 0.0]]), np.array([[1.0, 1.0, 0.0]])
+    impose_jets(pos, vel, acc, np.full(x.size, -1, np.int32), lo, hi, np.array([[2.0, 0.0, 0.0]]), np.array([0.08]))
+    w = np.array([jet_weight(min(xi, 1.0 - xi), 0.08) for xi in x])
+    assert np.allclose(vel[:, 0], 2.0 * w) and np.allclose(acc[:, 0], 1.0 - w)
+    assert np.all(vel[(x > 0.04) & (x < 0.96), 0] == 2.0) and np.all(vel[(x < -0.04) | (x > 1.04), 0] == 0.0)
+    assert 0.0 < vel[np.argmin(np.abs(x + 0.02)), 0] < 1.0  # the first layer outside gets a little
+
+
 def test_surface_monitor_finds_the_still_water_level():
     from sph_core.monitors import Monitors
 

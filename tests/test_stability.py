@@ -4,7 +4,7 @@ decaying where nothing drives the flow), no particle through a wall, none remove
 step (eq. 17) never below a quarter of its acoustic and viscous limit at the start, after every
 step (the coupled cases after every macro step). "Through a wall" is past its first layer of
 particles (half a spacing behind its face). Where a case cannot hold the 3 % (the dam break's
-impact, the jet source's edges), its docstring says which bound it holds and why."""
+impact), its docstring says which bound it holds and why."""
 import math
 from pathlib import Path
 
@@ -25,7 +25,6 @@ from sph_core.schema import Table, read_toml
 from sph_core.solver import Solver
 
 T_IMPACT = 0.5  # [s]: the Martin & Moyce surge reaches the far wall (15 a) at 0.52 s
-SOURCE_EDGE_RHO_TOL = 0.12  # at the edges of a jet source region (see the jet test)
 RHO_TOL = 0.03  # weakly compressible: |rho / rho0 - 1| [-]
 DT_FLOOR = 0.25  # of the start's acoustic and viscous limit CFL min(h / c, h^2 / nu_max)
 SCENES = Path(__file__).resolve().parents[1] / "scenes"
@@ -86,7 +85,7 @@ def box(name, material, lo, hi, wall=None, kind="box"):
 WATER_EFFECTS = {"gravity": {}, "viscosity": {}, "xsph": {}, "density_diffusion": {}}
 
 
-def tank_at_rest(effects: dict, steps: int = 20_000):
+def tank_at_rest(effects: dict, steps: int = 20_000, walls: str = "generalised"):
     """Still water 0.25 m deep in a 0.5 m tank (dx = 0.025 m), `steps` steps: the checked
     watch and the peak speed of each step over sqrt(g H)."""
     dx, width, depth = 0.025, 0.5, 0.25
@@ -96,7 +95,7 @@ def tank_at_rest(effects: dict, steps: int = 20_000):
         "materials": [{"name": "water", "rho0": 1000.0, "viscosity": 1e-3}],
         "blocks": [box("water", "water", (0, 0), (width, depth)),
                    box("tank", "water", (0, 0), (width, 1.4 * depth), "tank", "tank")],
-        "initial": {"hydrostatic_level": depth},
+        "initial": {"hydrostatic_level": depth}, "boundary": {"walls": walls},
         "effects": effects}, "rest")
     s = Solver(scene)
     watch = Watch(s, (0.0, 0.0), (width, 1.4 * depth))
@@ -119,6 +118,17 @@ def test_stability_tank_at_rest_for_20000_steps():
     assert speeds[4000:].max() < 0.01 and speeds[-5000:].max() < 0.005
     ke = np.array(watch.ke)
     assert ke[-5000:].max() < 0.5 * ke[:5000].max()  # decaying: nothing drives the water
+
+
+def test_stability_tank_at_rest_with_the_seeds_dynamic_walls_stays_below_1_percent():
+    """The same tank with the seed's walls (sec. 2.6, `[boundary] walls = "dynamic"`, as the
+    hydrostatic case): no start-up transient at the corners, the peak speed stays below 1 % of
+    sqrt(g H) at every one of the 20,000 steps (0.56 %, 0.32 % in the last 5,000), and the
+    kinetic energy decays (its last peaks 0.59 of its first)."""
+    watch, speeds = tank_at_rest(WATER_EFFECTS, walls="dynamic")
+    assert speeds.max() < 0.01 and speeds[-5000:].max() < 0.005
+    ke = np.array(watch.ke)
+    assert ke[-5000:].max() < 0.8 * ke[:5000].max()
 
 
 def test_stability_tank_at_rest_with_the_gradient_correction():
@@ -217,11 +227,12 @@ def test_stability_dambreak_impact_at_mach_0_03_keeps_every_particle_within_3_pe
 def test_stability_jet_at_9_m_s_against_a_wall_over_an_erodible_bed():
     """The thruster source (seed sec. 4.1) blows at 9 m/s onto the left wall of a tank with a
     sand bed; the jet turns down onto the bed and up the wall (walls 5 m high: it rises about
-    v^2 / 2g). As in scenes/unberthing (v_T = 8.8 m/s, v_max = 12 m/s), c = 10 x 12 m/s, and the
-    jet speed ramps up over 0.1 s as a ship's would. 2 h away from the source region every
-    particle keeps +-3 %. At the region's edges, where the source sets the jet speed within one
-    step (a velocity jump across one spacing), eq. 2 turns the shear into density noise of up to
-    10.4 % (9.8 % at c = 90 m/s: not compressibility, which would fall as 1 / c); bound 12 %."""
+    v^2 / 2g). As in scenes/unberthing (v_T = 8.8 m/s, v_max = 12 m/s), and the jet speed ramps
+    up over 0.1 s as a ship's would. The safeguards: the source blends its jet in across a band
+    of two spacings centred on its faces (`edge = 2`), and c = v_max / 0.07. Every particle then
+    keeps +-3 % (1.8 % measured). Without them, the speed set across one spacing at the region's
+    faces turned into density noise of up to 10.4 % there (c = v_max / 0.1; 6.6 % at 0.07; with
+    the band at 0.1: 4.5 %), and a particle drawn into the intake reached 2.1 times the jet speed."""
     dx, v = 0.04, 9.0
     lo, hi = np.array([1.0, 0.4]), np.array([1.2, 0.56])
     scene = scene_from_dict({
@@ -232,25 +243,21 @@ def test_stability_jet_at_9_m_s_against_a_wall_over_an_erodible_bed():
                        "cohesion": 0.0, "max_viscosity": 1000.0}],
         "blocks": [box("bed", "sand", (0, 0), (2.0, 0.2)), box("water", "water", (0, 0.2), (2.0, 0.8)),
                    box("tank", "sand", (0, 0), (2.0, 5.0), "tank", "tank")],
-        "sources": [{"name": "jet", "min": lo.tolist(), "max": hi.tolist(), "direction": [-1.0, 0.0], "speed": v}],
-        "sound": {"v_max": 12.0},
+        "sources": [{"name": "jet", "min": lo.tolist(), "max": hi.tolist(), "direction": [-1.0, 0.0],
+                     "speed": v, "edge": 2.0}],
+        "sound": {"v_max": 12.0, "mach": 0.07},
         "initial": {"hydrostatic_level": 0.8},
         "effects": {"gravity": {}, "viscosity": {}, "xsph": {}, "turbulence": {}, "soil": {},
                     "density_diffusion": {}}}, "jet")
     s = Solver(scene)
-
-    def away_from_source(s):
-        x = s.particles.pos[:, :2]
-        return np.any((x < lo - 2 * s.h) | (x > hi + 2 * s.h), axis=1)
-
-    watch = Watch(s, (0.0, 0.0), (2.0, 5.0), mu_max=1000.0, where=away_from_source)
+    watch = Watch(s, (0.0, 0.0), (2.0, 5.0), mu_max=1000.0)
     s.advance_to(1.0, on_step=watch, before_step=lambda s, dt: s.set_source_speed("jet", v * min(1.0, s.t / 0.1)))
-    watch.check()
+    watch.check()  # every particle within RHO_TOL at every step
     p = s.particles
     fl = p.group < 0
-    assert watch.rho_dev_all < SOURCE_EDGE_RHO_TOL
     assert max(watch.ke) < 0.5 * p.mass[fl].sum() * v ** 2  # below all the fluid at the jet speed
-    assert watch.v_max < 2.5 * v  # 2.1 v measured: a particle drawn into the source's intake, for two steps
+    assert watch.v_max < 1.8 * v  # 1.47 v measured (2.1 v at a sharp source)
+    assert (p.pos[fl, 1] > 0.8 + 0.1).sum() > 0  # the jet ran up the wall
 
 
 def test_stability_water_on_soil_at_density_ratio_1_6_at_rest():
