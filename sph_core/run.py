@@ -69,7 +69,7 @@ def run_scene(scene: Scene, out: str | Path, *, max_steps: int | None = None,
         writer.snapshot(solver)
     else:
         writer.restore(records)
-        k_snap, k_mon = (next_output(1, solver.t, dt, t_end) for dt in (snap_dt, mon_dt))
+        k_snap, k_mon = (next_output(max(1, int(solver.t / dt) - 1), solver.t, dt, t_end) for dt in (snap_dt, mon_dt))
         summary["resumed_from"] = solver.t
         log.info("resumed from %s at t = %.6g s, step %d", checkpoint, solver.t, solver.steps)
         bar.update(solver.t)
