@@ -53,11 +53,14 @@ SECTORS = 16
 SETTLE_S = 0.1  # settled: runout and top moved less than 0.1 dx over this long [s]
 PROGRESS_S = 0.05  # simulated time between progress records [s]
 R0 = B / math.sqrt(math.pi)  # equal-area radius of the base
+# neighbour lists kept while no particle moves more than 2.5 % of h: at the viscous time step
+# a grain moves 1e-6 m a step, and rebuilding the lists every step was 45 % of it
+SKIN = 0.05
 
 
 def scene_dict(dx: float, end_time: float = END) -> dict:
     return {
-        "scene": {"name": "sand_column", "dim": 3, "dx": dx, "end_time": end_time},
+        "scene": {"name": "sand_column", "dim": 3, "dx": dx, "end_time": end_time, "skin": SKIN},
         "domain": {"min": [-W - 4 * dx, -W - 4 * dx, -4 * dx], "max": [W + 4 * dx, W + 4 * dx, 1.2 * H0]},
         "materials": [{"name": "sand", "rho0": RHO, "viscosity": 1.0e-3, "friction_angle": PHI,
                        "cohesion": 0.0, "max_viscosity": MU_MAX}],

@@ -1,12 +1,12 @@
 """Checkpoints: a solver's state (Solver.save_state) and its caller's records in one HDF5 file,
 written atomically, so a long run that is stopped goes on from where it was, bit for bit (on
 any number of threads). A checkpoint names the scene it was written for (a fingerprint of
-everything but the end time, the file name and the output settings): restoring it into
-another scene is an error, not a silent mix."""
+everything but the end time, the file name, the output settings and the neighbour-list skin):
+restoring it into another scene is an error, not a silent mix."""
 from __future__ import annotations
 
 import hashlib
-from dataclasses import replace
+from dataclasses import fields
 from pathlib import Path
 
 import h5py
@@ -16,12 +16,21 @@ from sph_core.output import write_h5
 from sph_core.scene import Scene
 from sph_core.schema import SceneError
 
-SCALARS = ("t", "steps", "removed")
+SCALARS = ("t", "steps", "removed", "last_reorder")
+
+
+# fields that do not change the model: set to these values (end time, file, output) or left out
+# (the neighbour-list skin changes the order of sums, not the sums)
+NORMALISED = {"end_time": 1.0, "source": "", "vtk": False}
+LEFT_OUT = ("skin",)
 
 
 def fingerprint(scene: Scene) -> str:
-    """What the steps depend on: the scene less its end time, source file and vtk output."""
-    return hashlib.sha256(repr(replace(scene, end_time=1.0, source="", vtk=False)).encode()).hexdigest()
+    """What the steps depend on: the scene's fields in its repr's form, those of NORMALISED at
+    their values there, those of LEFT_OUT left out."""
+    body = ", ".join(f"{f.name}={NORMALISED.get(f.name, getattr(scene, f.name))!r}" for f in fields(scene)
+                     if f.name not in LEFT_OUT)
+    return hashlib.sha256(f"Scene({body})".encode()).hexdigest()
 
 
 def write_checkpoint(path: Path, solver, records: dict) -> None:
@@ -42,7 +51,7 @@ def read_checkpoint(path: Path, solver) -> dict:
             raise SceneError(f"{path}: checkpoint of another scene than {solver.scene.source} "
                              f"(dx = {solver.scene.dx}); remove it to start afresh")
         state = {k: f["state"][k][()] for k in f["state"]}
-        state.update({k: f.attrs[k].item() for k in SCALARS})
+        state.update({k: f.attrs[k].item() for k in SCALARS if k in f.attrs})
         records = {}
         if "records" in f:
             f["records"].visititems(lambda name, x: records.update({name: x[()]}) if isinstance(x, h5py.Dataset)

@@ -182,6 +182,16 @@ def _sweep_pairs(pos, keys, order, cell_start, nx, ny, nz, three_d, h2, i, pairs
 
 
 @njit(cache=True)
+def max_displacement(pos, built):
+    """Largest distance of a particle from where it was when the lists were built."""
+    m2 = 0.0
+    for i in range(pos.shape[0]):
+        d2 = (pos[i, 0] - built[i, 0]) ** 2 + (pos[i, 1] - built[i, 1]) ** 2 + (pos[i, 2] - built[i, 2]) ** 2
+        m2 = max(m2, d2)
+    return math.sqrt(m2)
+
+
+@njit(cache=True)
 def fluid_prefix(order, movable, fluid_before):
     """fluid_before[m] = number of movable particles among order[:m] (m = 0..n): the
     movable particles in a range of cells, as a difference."""

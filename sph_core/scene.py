@@ -1,6 +1,6 @@
 """Scenes: the TOML description of an SPH case, validated before any work starts.
 
-Tables: [scene] (name, dim, dx, end_time, support), [domain] (min, max), [sound] (v_max, mach),
+Tables: [scene] (name, dim, dx, end_time, support, skin), [domain] (min, max), [sound] (v_max, mach),
 [initial] (hydrostatic_level), [boundary] (walls, repulsion), [[materials]], [[blocks]],
 [[walls]], [[sources]],
 [effects.*], [output], [[monitors]]. Blocks: box, tank, polygon (2D, vertices), annulus,
@@ -38,6 +38,7 @@ MONITOR_KINDS = ("extent", "pressure", "surface", "bed", "scour")
 WALL_MODELS = ("generalised", "dynamic")  # see sph_core/walls.py
 WALL_LAYERS = 3  # wall thickness in particles: covers the support h = 2.4 dx
 SUPPORT_RANGE = (2.0, 6.0)  # [scene] support: kernel support radius h / dx allowed
+SKIN_MAX = 0.5  # [scene] skin: neighbour-list skin, at most this share of h
 WALL_REPULSION = 0.75  # range of the wall safety net (interactions.momentum_pass) [spacings]
 
 
@@ -126,6 +127,7 @@ class Scene:
     wall_repulsion: float = WALL_REPULSION  # [boundary] repulsion: range of the wall safety net [spacings], 0 off
     mach: float = MACH  # [sound] mach: v_max / c, at most 0.1 (eq. 12)
     support: float = SUPPORT_PER_DX  # [scene] support: kernel support radius h in spacings
+    skin: float = 0.0  # [scene] skin: lists reach (1 + skin) h, kept until a particle moves skin h / 2
 
     def material_index(self, name: str) -> int:
         return [m.name for m in self.materials].index(name)
@@ -389,6 +391,9 @@ def scene_from_dict(data: dict, source: str = "<scene>") -> Scene:
     support = s.number("support", SUPPORT_PER_DX)
     if not SUPPORT_RANGE[0] <= support <= SUPPORT_RANGE[1]:
         raise s.fail("support", support, f"must be within {SUPPORT_RANGE[0]} to {SUPPORT_RANGE[1]} spacings")
+    skin = s.number("skin", 0.0, min=0.0)
+    if skin > SKIN_MAX:
+        raise s.fail("skin", skin, f"must be at most {SKIN_MAX} (a share of the support h)")
     s.done()
 
     d = root.table("domain")
@@ -457,4 +462,4 @@ def scene_from_dict(data: dict, source: str = "<scene>") -> Scene:
     root.done()
     return Scene(source, name, dim, dx, end_time, (lo, hi), tuple(materials), blocks, walls,
                  effects, monitors, v_max, level, snap, mon, description, sources, wall_model, vtk,
-                 repulsion, mach, support)
+                 repulsion, mach, support, skin)

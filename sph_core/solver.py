@@ -10,7 +10,7 @@ from sph_core.interactions import (FluidWalls, momentum_pass, no_slip_pass, rate
                                    stress_pass, wall_pressure_pass, wall_strain_pass)
 from sph_core.kernel import normalisation
 from sph_core.neighbours import (PAIR_SLACK, any_outside, cell_keys, counting_sort, fill_pairs, fluid_prefix,
-                                 gather_rows, make_grid, pair_offsets, spread_order)
+                                 gather_rows, make_grid, max_displacement, pair_offsets, spread_order)
 from sph_core.particles import STATE, build_particles, init_hydrostatic
 from sph_core.physics.body_force.gravity import Gravity
 from sph_core.physics.damping.zone import damp_velocities, damping_zone_for
@@ -40,7 +40,7 @@ REORDER_EVERY = 10
 SORT_BUFFERS = ("acc", "p", "p_rho2", "tau_rho2")
 # solver arrays that save_state keeps besides the particles'
 SOLVER_STATE = ("keys", "order", "cell_start", "acc", "drho", "strain", "conc", "mu_eff", "disp", "rot",
-                "group_velocity", "group_omega", "moving", "source_speed")
+                "group_velocity", "group_omega", "moving", "source_speed", "pos_built")
 
 
 # effect -> builder of its numba record from (scene, the effect's parameters)
@@ -130,7 +130,11 @@ class Solver:
             if several_rho0:
                 layered_hydrostatic(p, self.eos, scene.hydrostatic_level, gz, self.dim, scene.dx)
         lo, hi = scene.domain
-        self.grid = make_grid(lo, hi, self.h)
+        # neighbour lists reach h_list = (1 + skin) h; with a skin they are kept until a particle has
+        # moved half of it (pos_built: the positions they were built at)
+        self.skin = scene.skin * self.h
+        self.h_list = self.h + self.skin
+        self.grid = make_grid(lo, hi, self.h_list)
         self.n_cells = self.grid.nx * self.grid.ny * self.grid.nz
         if self.n_cells >= 2 ** 31 or p.n >= 2 ** 31:  # keys and order are int32
             raise SceneError(f"{scene.source}: domain: {self.n_cells} cells of {self.grid.cell:.3g} m and "
@@ -142,6 +146,8 @@ class Solver:
         self.pair_start = np.zeros(n + 1, np.int64)  # neighbour lists (_find_pairs)
         self.pair_count = np.zeros(n, np.int32)
         self.pairs = np.zeros(0, np.int32)
+        self.pos_built = EMPTY2
+        self._last_reorder = 0
         self._fluid_before = None  # movable particles before each sorted slot (fluid_prefix)
         self.spread = np.zeros(0, np.int32)  # the pair passes' loop order (spread_order)
         self.acc = np.zeros((n, 3))
@@ -224,6 +230,7 @@ class Solver:
         for name in SOLVER_STATE:
             state[name] = getattr(self, name).copy()
         state["t"], state["steps"], state["removed"] = self.t, self.steps, self.removed
+        state["last_reorder"] = self._last_reorder
         return state
 
     def restore_state(self, state: dict) -> None:
@@ -231,10 +238,13 @@ class Solver:
         for name in STATE:
             setattr(p, name, state[name].copy())
         for name in SOLVER_STATE:
-            setattr(self, name, state[name].copy())
+            if name in state:  # (checkpoints from before the skin lack pos_built: rebuilt here)
+                setattr(self, name, state[name].copy())
         self.t, self.steps, self.removed = state["t"], state["steps"], state["removed"]
+        self._last_reorder = state.get("last_reorder", self.steps)
         self._resize_work(p.n)
-        self._find_pairs()
+        restored = self.skin > 0.0 and self.pos_built.shape[0] == p.n
+        self._find_pairs(self.pos_built if restored else None)  # the lists the saved run had
 
     def group_index(self, name: str) -> int:
         if name not in self.groups:
@@ -307,20 +317,33 @@ class Solver:
     # --- the step ----------------------------------------------------------
     def _sort(self) -> None:
         """Cell keys, the counting sort and the neighbour lists, after the particles moved;
-        every REORDER_EVERY steps the particle arrays themselves are put in cell order."""
+        every REORDER_EVERY steps the particle arrays themselves are put in cell order. With a
+        skin, all of it waits until some particle has moved more than half the skin since the
+        lists were built: no pair closer than h can be missing from them before."""
         p, g = self.particles, self.grid
+        if self.skin > 0.0:
+            if self.pos_built.shape[0] == p.n and max_displacement(p.pos, self.pos_built) <= 0.5 * self.skin:
+                return
+            due = self.steps - self._last_reorder >= REORDER_EVERY  # rebuilds are steps apart
+        else:
+            due = self.steps % REORDER_EVERY == 0
         cell_keys(p.pos, g.origin, g.cell, g.nx, g.ny, g.nz, self.keys)
         counting_sort(self.keys, self.n_cells, self.order, self.cell_start)
-        if self.steps % REORDER_EVERY == 0 and not np.array_equal(self.order, np.arange(p.n)):
+        if due and not np.array_equal(self.order, np.arange(p.n)):
             self._reorder()
             self.order[:] = np.arange(p.n)  # the arrays are in cell order now
+            self._last_reorder = self.steps
         self._find_pairs()
 
-    def _find_pairs(self) -> None:
-        """Neighbour lists at the current positions, read by every pass until they move: one
-        sweep into lists sized by the last counts plus PAIR_SLACK, a second one only where a
-        list overflowed (then sized by the counts just found)."""
+    def _find_pairs(self, pos=None) -> None:
+        """Neighbour lists at the current positions (or at `pos`: the ones a restored run was
+        using), read by every pass until they are built again: one sweep into lists sized by the
+        last counts plus PAIR_SLACK, a second one only where a list overflowed (then sized by
+        the counts just found). A list holds every particle within h_list."""
         p, g = self.particles, self.grid
+        if self.skin > 0.0 and pos is None:
+            self.pos_built = p.pos.copy()
+        pos = p.pos if pos is None else pos
         if self.spread.size != p.n:  # the first search, or particles were removed
             self.pair_start = np.zeros(p.n + 1, np.int64)
             self.spread = np.zeros(p.n, np.int32)
@@ -331,7 +354,7 @@ class Solver:
             self.pair_count = np.zeros(p.n, np.int32)
         if self._fluid_before is not None:
             fluid_prefix(self.order, p.movable, self._fluid_before)
-        sweep = (p.pos, self.keys, self.order, self.cell_start, g.nx, g.ny, g.nz, self.three_d, self.h,
+        sweep = (pos, self.keys, self.order, self.cell_start, g.nx, g.ny, g.nz, self.three_d, self.h_list,
                  p.movable, self._fluid_before, self.spread)
         while True:
             pair_offsets(self.pair_count, PAIR_SLACK[self.dim], self.pair_start)

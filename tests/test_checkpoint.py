@@ -20,8 +20,12 @@ from sph_core.solver import Solver
 SCENES = Path(__file__).resolve().parents[1] / "scenes"
 
 
-def test_a_restored_water_and_soil_run_goes_on_bit_for_bit_on_one_thread(tmp_path):
-    scene = scene_from_dict(louvain_dict(0.02), "louvain")  # every soil effect: strain, mu*, c
+@pytest.mark.parametrize("skin", [0.0, 0.1])
+def test_a_restored_water_and_soil_run_goes_on_bit_for_bit_on_one_thread(tmp_path, skin):
+    """With a skin too: the restored run rebuilds the lists the saved one had, where it had them."""
+    d = louvain_dict(0.02)  # every soil effect: strain, mu*, c
+    d["scene"]["skin"] = skin
+    scene = scene_from_dict(d, "louvain")
     a = Solver(scene)
     for _ in range(15):
         a.step()

@@ -284,3 +284,53 @@ def test_neighbour_lists_sized_by_last_counts_fill_in_one_sweep():
     assert not np.array_equal(count, count2)  # the lists did change
     assert all(lists2[i] == set(np.flatnonzero(np.sum((moved - moved[i]) ** 2, axis=1) < 0.01).tolist()) - {i}
                for i in range(800))
+
+
+def test_lists_with_a_skin_hold_every_pair_within_h_until_they_are_built_again():
+    """[scene] skin: lists reach (1 + skin) h and are kept until a particle has moved half the
+    skin; at every step in between each fluid particle's list still holds every particle within
+    h of it (brute force), and a wall's every fluid particle within h."""
+    from sph_core.cases import dambreak_dict
+    from sph_core.scene import scene_from_dict
+    from sph_core.solver import Solver
+
+    d = dambreak_dict(0.005, {"gravity": {}, "viscosity": {}, "xsph": {}})
+    d["scene"]["skin"] = 0.2
+    s = Solver(scene_from_dict(d, "skin"))
+    seen = {"builds": 0, "steps": 0, "built": s.pos_built}
+
+    def check(s):
+        seen["steps"] += 1
+        seen["builds"] += s.pos_built is not seen["built"]
+        seen["built"] = s.pos_built
+        if seen["steps"] % 10:
+            return
+        p = s.particles
+        pairs = cKDTree(p.pos).query_pairs(s.h * (1 - 1e-9), output_type="ndarray")
+        pairs = np.concatenate([pairs, pairs[:, ::-1]])
+        pairs = pairs[p.movable[pairs[:, 0]] | p.movable[pairs[:, 1]]]  # (a wall lists only the fluid)
+        owner = np.repeat(np.arange(p.n), s.pair_count)
+        slots = np.concatenate([np.arange(a, a + c) for a, c in zip(s.pair_start[:-1], s.pair_count)])
+        listed = owner.astype(np.int64) * p.n + s.pairs[slots]
+        assert np.isin(pairs[:, 0].astype(np.int64) * p.n + pairs[:, 1], listed).all()
+
+    s.advance_to(0.2, on_step=check)
+    assert 0.05 < seen["builds"] / seen["steps"] < 0.3  # built at 14 % of the steps
+
+
+def test_a_skin_changes_a_run_only_by_round_off():
+    from sph_core.cases import dambreak_dict
+    from sph_core.scene import scene_from_dict
+    from sph_core.solver import Solver
+
+    runs = []
+    for skin in (0.0, 0.1):
+        d = dambreak_dict(0.005, {"gravity": {}, "viscosity": {}, "xsph": {}})
+        d["scene"]["skin"] = skin
+        s = Solver(scene_from_dict(d, "skin"))
+        s.advance_to(0.05)
+        p = s.particles
+        order = np.argsort(p.ids)
+        runs.append((s.steps, p.pos[order], p.vel[order]))
+    assert runs[0][0] == runs[1][0]
+    assert np.abs(runs[0][1] - runs[1][1]).max() < 1e-9 and np.abs(runs[0][2] - runs[1][2]).max() < 1e-7

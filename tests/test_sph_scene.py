@@ -306,6 +306,13 @@ def test_kernel_support_outside_its_range(support):
     assert_load_fails(d, f"scene.support = {support!r}")
 
 
+@pytest.mark.parametrize("skin", [-0.1, 0.6])
+def test_neighbour_list_skin_outside_its_range(skin):
+    d = base()
+    d["scene"]["skin"] = skin
+    assert_load_fails(d, f"scene.skin = {skin!r}")
+
+
 def test_kernel_support_sets_h_and_thickens_tank_walls_to_cover_it():
     d = base()
     d["scene"]["support"] = 4.0
