@@ -116,14 +116,14 @@ def cmd_bench(args) -> int:
         if args.profile:
             from sph_core.profile import describe_profile, profile_steps
 
-            solver = b.warmed_solver(args.case, args.particles, args.off, args.threads)
+            solver = b.warmed_solver(args.case, args.particles, args.off, args.threads, skin=args.skin)
             return _print_result(args, profile_steps(solver, args.steps or 100), describe_profile)
         if args.shares:
             result = b.shares(particles=args.particles, threads=args.threads, case=args.case,
-                              steps=args.steps or 200)
+                              steps=args.steps or 200, skin=args.skin)
         else:
             result = b.bench(particles=args.particles, off=args.off, threads=args.threads,
-                             sim_time=args.sim_time, case=args.case, steps=args.steps)
+                             sim_time=args.sim_time, case=args.case, steps=args.steps, skin=args.skin)
     except ValueError as e:
         print(f"kolk bench: error: {e}", file=sys.stderr)
         return 2
@@ -191,6 +191,8 @@ def parser() -> argparse.ArgumentParser:
                    "3D dam break, Louvain, size sweeps to 1M particles in 2D and 3D, start-up (4.5 min here)")
     b.add_argument("--quick", action="store_true", help="with --suite: one run a row, sweeps to 100k")
     b.add_argument("--threads", type=int, help="numba threads (default: all cores)")
+    b.add_argument("--skin", type=float, default=0.0, help="neighbour-list skin, a share of h ([scene] skin; "
+                   "default 0: lists built every step)")
     b.add_argument("--sim-time", type=float, help="simulated time stepped after warm-up [s] "
                    "(default 0.02 s for dambreak)")
     b.add_argument("--steps", type=int, help="steps after warm-up instead (default 200 for louvain, wavetank "

@@ -71,31 +71,33 @@ def effects_without(case: str, off: str) -> list[str]:
     return [e for e in effects if all(n in effects for n in NEEDS.get(e, ()))]
 
 
-def _solver(case: str, dx: float, effects: list[str]) -> Solver:
+def _solver(case: str, dx: float, effects: list[str], skin: float = 0.0) -> Solver:
     if case == "wavetank":  # the flap, driven from outside in the validation, stays at rest
         scene = load_scene(WAVE_TANK).with_overrides(dx=dx)
-        return Solver(replace(scene, effects={k: v for k, v in scene.effects.items() if k in effects}))
+        return Solver(replace(scene, effects={k: v for k, v in scene.effects.items() if k in effects}, skin=skin))
     if case == "louvain":
-        return Solver(scene_from_dict(louvain_dict(dx, effects)))
-    build = dambreak_dict if case == "dambreak" else dambreak3d_dict
-    return Solver(scene_from_dict(build(dx, {e: {} for e in effects})))
+        d = louvain_dict(dx, effects)
+    else:
+        d = (dambreak_dict if case == "dambreak" else dambreak3d_dict)(dx, {e: {} for e in effects})
+    d["scene"]["skin"] = skin
+    return Solver(scene_from_dict(d))
 
 
 def warmed_solver(case: str, particles: int, off: str = "", threads: int | None = None,
-                  warmup_steps: int = 5) -> Solver:
+                  warmup_steps: int = 5, skin: float = 0.0) -> Solver:
     """A solver of `case` at about `particles` particles, its kernels compiled by warm-up steps."""
     if case not in CASES:
         raise ValueError(f"unknown bench case {case!r} (known: {', '.join(CASES)})")
     if threads is not None:
         numba.set_num_threads(threads)
-    solver = _solver(case, _spacing(case, particles), effects_without(case, off))
+    solver = _solver(case, _spacing(case, particles), effects_without(case, off), skin)
     for _ in range(warmup_steps):
         solver.step()
     return solver
 
 
 def bench(particles: int = 20000, off: str = "", threads: int | None = None, sim_time: float | None = None,
-          warmup_steps: int = 5, case: str = "dambreak", steps: int | None = None) -> dict:
+          warmup_steps: int = 5, case: str = "dambreak", steps: int | None = None, skin: float = 0.0) -> dict:
     """Step for sim_time (default 0.02 s for the 2D dam break) or a fixed number of steps (the
     default for the Louvain case, whose viscous time step is about 1e-5 s, the wave tank and
     the 3D dam break). baseline_rss_bytes: the process's peak memory before the solver is built."""
@@ -103,7 +105,7 @@ def bench(particles: int = 20000, off: str = "", threads: int | None = None, sim
         sim_time, steps = (0.02, None) if case == "dambreak" else (None, 50 if case == "dambreak3d" else 200)
     baseline = peak_rss_bytes()
     t0 = time.perf_counter()
-    solver = warmed_solver(case, particles, off, threads, warmup_steps)
+    solver = warmed_solver(case, particles, off, threads, warmup_steps, skin)
     compile_s = time.perf_counter() - t0
     steps0, t_sim0 = solver.steps, solver.t
     t1 = time.perf_counter()
@@ -115,7 +117,7 @@ def bench(particles: int = 20000, off: str = "", threads: int | None = None, sim
     wall = time.perf_counter() - t1
     n = solver.particles.n
     taken = solver.steps - steps0
-    return {"case": case, "dx": solver.scene.dx, "particles": n, "effects": sorted(solver.scene.effects),
+    return {"case": case, "dx": solver.scene.dx, "skin": skin, "particles": n, "effects": sorted(solver.scene.effects),
             "steps": taken, "sim_time": solver.t - t_sim0, "wall_s": wall, "compile_s": compile_s,
             "step_ms": 1e3 * wall / taken, "particle_steps_per_s": n * taken / wall,
             "threads": numba.get_num_threads(), "threading_layer": numba.threading_layer(),
@@ -123,12 +125,12 @@ def bench(particles: int = 20000, off: str = "", threads: int | None = None, sim
 
 
 def shares(particles: int = 20000, threads: int | None = None, case: str = "louvain", steps: int = 200,
-           repeats: int = 3) -> dict:
+           repeats: int = 3, skin: float = 0.0) -> dict:
     """Wall time per step with all effects, and the share of it each effect costs: 1 - t(without
     it) / t(all), medians of `repeats` runs of `steps` steps each. Switching an effect off also
     switches off those that need it (suspension needs soil); its share includes theirs."""
     def median_step_ms(off: str) -> tuple[float, dict]:
-        runs = [bench(particles, off, threads, case=case, steps=steps) for _ in range(repeats)]
+        runs = [bench(particles, off, threads, case=case, steps=steps, skin=skin) for _ in range(repeats)]
         return sorted(r["step_ms"] for r in runs)[repeats // 2], runs[0]
 
     full_ms, base = median_step_ms("")

@@ -117,6 +117,8 @@ def test_bench_louvain_times_each_effect_and_drops_what_needs_it(capsys):
     s = shares(particles=1500, steps=1, repeats=1)
     assert [x["effect"] for x in s["shares"]] == s["effects"]
     assert next(x for x in s["shares"] if x["effect"] == "soil")["also_off"] == ["suspension"]
+    assert main(["bench", "--case", "louvain", "--particles", "1500", "--steps", "2", "--skin", "0.05", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out.strip().splitlines()[-1])["skin"] == 0.05
     assert main(["bench", "--case", "louvain", "--off", "sand"]) == 2
     assert "unknown effect 'sand'" in capsys.readouterr().err
 
