@@ -237,8 +237,9 @@ class Solver:
         p = self.particles
         for name in STATE:
             setattr(p, name, state[name].copy())
+        self.pos_built = EMPTY2  # checkpoints from before the skin lack it: lists built afresh below
         for name in SOLVER_STATE:
-            if name in state:  # (checkpoints from before the skin lack pos_built: rebuilt here)
+            if name in state:
                 setattr(self, name, state[name].copy())
         self.t, self.steps, self.removed = state["t"], state["steps"], state["removed"]
         self._last_reorder = state.get("last_reorder", self.steps)

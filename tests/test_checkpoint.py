@@ -103,3 +103,17 @@ def test_resume_without_a_checkpoint_or_of_a_coupled_scene_is_an_error(tmp_path,
     assert f"{tmp_path}: --resume: no checkpoint.h5 there" in capsys.readouterr().err
     assert main(["run", str(SCENES.parent / "tests" / "data" / "ship_piston.toml"), "--resume"]) == 2
     assert "a coupled scene cannot resume yet" in capsys.readouterr().err
+
+
+def test_a_state_without_list_positions_gets_lists_built_at_its_own_positions(tmp_path):
+    """A checkpoint written before the skin existed has no pos_built: the restored solver must
+    list the neighbours of the restored positions, not of the positions it was built at."""
+    d = louvain_dict(0.02)
+    d["scene"]["skin"] = 0.1
+    a = Solver(scene_from_dict(d, "louvain"))
+    a.advance_to(0.02)
+    state = a.save_state()
+    del state["pos_built"], state["last_reorder"]
+    b = Solver(scene_from_dict(d, "louvain"))
+    b.restore_state(state)
+    assert np.array_equal(b.pos_built, b.particles.pos)
