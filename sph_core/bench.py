@@ -7,6 +7,7 @@ any effect switched off; `shares` times each effect. Run as
 point in its own process, so memory and compile time are the point's own)."""
 from __future__ import annotations
 
+import functools
 import math
 import time
 from dataclasses import replace
@@ -18,7 +19,7 @@ from sph_core.cases import (A, LOUVAIN_BED, LOUVAIN_EFFECTS, LOUVAIN_WATER, damb
                             louvain_dict)
 from sph_core.particles import block_positions
 from sph_core.runlog import peak_rss_bytes
-from sph_core.scene import NEEDS, WALL_LAYERS, load_scene, scene_from_dict
+from sph_core.scene import NEEDS, WALL_LAYERS, Scene, load_scene, scene_from_dict
 from sph_core.solver import Solver
 
 CASES = ("dambreak", "dambreak3d", "louvain", "wavetank")
@@ -28,10 +29,16 @@ NAMES = {"dambreak": "2D dam break", "dambreak3d": "3D dam break", "louvain": "2
          "wavetank": "2D wave tank at rest"}
 
 
+@functools.cache
+def wave_tank() -> Scene:
+    """scenes/wave_tank/tank.toml, read once."""
+    return load_scene(WAVE_TANK)
+
+
 def case_effects(case: str) -> tuple:
     """The effects a case runs with when none is switched off."""
     if case == "wavetank":
-        return tuple(load_scene(WAVE_TANK).effects)
+        return tuple(wave_tank().effects)
     return LOUVAIN_EFFECTS if case == "louvain" else WATER
 
 
@@ -50,7 +57,7 @@ def _spacing(case: str, particles: int) -> float:
     thick, solved by bisection (the count falls monotonically with dx). The wave tank's walls
     are blocks of their own thickness: its count at the scene's dx scales as 1 / dx^2."""
     if case == "wavetank":
-        scene = load_scene(WAVE_TANK)
+        scene = wave_tank()
         return scene.dx * math.sqrt(sum(len(block_positions(scene, b)) for b in scene.blocks) / particles)
     dim, volume, area = _extent(case)
     lo, hi = 1e-7, 1.0
@@ -73,7 +80,7 @@ def effects_without(case: str, off: str) -> list[str]:
 
 def _solver(case: str, dx: float, effects: list[str], skin: float = 0.0) -> Solver:
     if case == "wavetank":  # the flap, driven from outside in the validation, stays at rest
-        scene = load_scene(WAVE_TANK).with_overrides(dx=dx)
+        scene = wave_tank().with_overrides(dx=dx)
         return Solver(replace(scene, effects={k: v for k, v in scene.effects.items() if k in effects}, skin=skin))
     if case == "louvain":
         d = louvain_dict(dx, effects)

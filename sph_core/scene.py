@@ -391,9 +391,7 @@ def scene_from_dict(data: dict, source: str = "<scene>") -> Scene:
     support = s.number("support", SUPPORT_PER_DX)
     if not SUPPORT_RANGE[0] <= support <= SUPPORT_RANGE[1]:
         raise s.fail("support", support, f"must be within {SUPPORT_RANGE[0]} to {SUPPORT_RANGE[1]} spacings")
-    skin = s.number("skin", 0.0, min=0.0)
-    if skin > SKIN_MAX:
-        raise s.fail("skin", skin, f"must be at most {SKIN_MAX} (a share of the support h)")
+    skin = s.number("skin", 0.0, min=0.0, max=SKIN_MAX)
     s.done()
 
     d = root.table("domain")

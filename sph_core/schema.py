@@ -58,7 +58,7 @@ class Table:
             return default
         return self.data[name]
 
-    def number(self, name: str, default: Any = _REQUIRED, *, positive=False, min=None) -> float:
+    def number(self, name: str, default: Any = _REQUIRED, *, positive=False, min=None, max=None) -> float:
         v = self.raw(name, default)
         if v is None:
             return v
@@ -70,6 +70,8 @@ class Table:
             raise self.fail(name, v, "must be > 0")
         if min is not None and v < min:
             raise self.fail(name, v, f"must be >= {min}")
+        if max is not None and v > max:
+            raise self.fail(name, v, f"must be <= {max}")
         return float(v)
 
     def integer(self, name: str, default: Any = _REQUIRED, *, min=None) -> int:

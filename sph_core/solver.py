@@ -343,7 +343,9 @@ class Solver:
         the counts just found). A list holds every particle within h_list."""
         p, g = self.particles, self.grid
         if self.skin > 0.0 and pos is None:
-            self.pos_built = p.pos.copy()
+            if self.pos_built.shape != p.pos.shape:
+                self.pos_built = np.empty_like(p.pos)
+            self.pos_built[:] = p.pos  # into the same buffer at every rebuild
         pos = p.pos if pos is None else pos
         if self.spread.size != p.n:  # the first search, or particles were removed
             self.pair_start = np.zeros(p.n + 1, np.int64)

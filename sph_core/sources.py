@@ -38,11 +38,12 @@ def impose_jets(pos, vel, acc, group, lower, upper, velocity, edge):
             wgt = jet_weight(d, edge[k])
             if wgt == 0.0:
                 continue
-            for c in range(3):
-                if wgt == 1.0:
+            if wgt == 1.0:  # set, not blended: exactly the jet velocity
+                for c in range(3):
                     vel[i, c] = velocity[k, c]
                     acc[i, c] = 0.0
-                else:
+            else:
+                for c in range(3):
                     vel[i, c] += wgt * (velocity[k, c] - vel[i, c])
                     acc[i, c] *= 1.0 - wgt
             break

@@ -297,12 +297,12 @@ def test_lists_with_a_skin_hold_every_pair_within_h_until_they_are_built_again()
     d = dambreak_dict(0.005, {"gravity": {}, "viscosity": {}, "xsph": {}})
     d["scene"]["skin"] = 0.2
     s = Solver(scene_from_dict(d, "skin"))
-    seen = {"builds": 0, "steps": 0, "built": s.pos_built}
+    seen = {"builds": 0, "steps": 0, "built": s.pos_built.copy()}
 
     def check(s):
         seen["steps"] += 1
-        seen["builds"] += s.pos_built is not seen["built"]
-        seen["built"] = s.pos_built
+        seen["builds"] += not np.array_equal(s.pos_built, seen["built"])  # rebuilt: new positions
+        seen["built"] = s.pos_built.copy()
         if seen["steps"] % 10:
             return
         p = s.particles
