@@ -102,9 +102,10 @@ class SPHComponent(Component):
             s.advance_to(t + dt, before_step=inputs_at_midpoint)
         else:
             s.advance_to(t + dt)
-        p = s.particles
-        if not np.all(np.isfinite(p.vel)):
-            raise ComponentError(f"component {self.name!r}: non-finite state at t = {s.t:.6g} s")
+        bad = s.non_finite()
+        if bad:
+            raise ComponentError(f"component {self.name!r}: non-finite state at t = {s.t:.6g} s "
+                                 f"(step {s.steps}): {bad} particles")
         if self._writer is not None and s.t >= self._next_snapshot - 1e-9:
             self._writer.snapshot(s)
             self._next_snapshot += s.scene.snapshot_interval

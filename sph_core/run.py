@@ -1,7 +1,6 @@
 """Running a scene: stepping with progress, monitors, snapshots and a summary."""
 from __future__ import annotations
 
-import math
 import sys
 import time
 from pathlib import Path
@@ -86,9 +85,10 @@ def run_scene(scene: Scene, out: str | Path, *, max_steps: int | None = None,
             last_dt = solver.stable_dt()
             values = monitors.values(last_dt)
             writer.sample(solver.t, values)
-            if not math.isfinite(values["kinetic_energy"]):
+            bad = solver.non_finite()
+            if bad:
                 raise SimulationError(f"{scene.source}: non-finite state at t = {solver.t:.6g} s, "
-                                      f"step {solver.steps}")
+                                      f"step {solver.steps}: {bad} particles")
             k_mon = next_output(k_mon, solver.t, mon_dt, t_end)
             if solver.t >= next_snap - SAME_TIME * t_end or solver.t >= t_end:
                 writer.snapshot(solver)

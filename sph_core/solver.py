@@ -488,6 +488,12 @@ class Solver:
             self.t = t_end
 
     # --- read-outs -----------------------------------------------------------
+    def non_finite(self) -> int:
+        """How many particles have a non-finite position, velocity or density."""
+        p = self.particles
+        ok = np.isfinite(p.pos).all(axis=1) & np.isfinite(p.vel).all(axis=1) & np.isfinite(p.rho)
+        return int(ok.size - np.count_nonzero(ok))
+
     def pressure(self) -> np.ndarray:
         """Pressure at the kick time (eq. 10 from rho)."""
         e, p = self.eos, self.particles

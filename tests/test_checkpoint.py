@@ -1,6 +1,7 @@
 """Checkpoints on disk (sph_core/checkpoint.py): a run restored from one goes on bit for bit as
 the run that wrote it, on another thread count too (the solver, the sand column's collapse,
 `kolk run --resume`), and a checkpoint of another scene is refused."""
+import json
 from pathlib import Path
 
 import h5py
@@ -12,7 +13,7 @@ from examples import granular_collapse
 from sph_core.cases import dambreak_dict, louvain_dict
 from sph_core.checkpoint import read_checkpoint, write_checkpoint
 from sph_core.output import read_timeseries
-from sph_core.run import run_scene
+from sph_core.run import SimulationError, run_scene
 from sph_core.scene import scene_from_dict
 from sph_core.schema import SceneError
 from sph_core.solver import Solver
@@ -117,3 +118,21 @@ def test_a_state_without_list_positions_gets_lists_built_at_its_own_positions(tm
     b = Solver(scene_from_dict(d, "louvain"))
     b.restore_state(state)
     assert np.array_equal(b.pos_built, b.particles.pos)
+
+
+def test_a_run_whose_state_turns_non_finite_stops_and_keeps_what_it_wrote(tmp_path):
+    """A NaN position is caught even where the velocity stays finite (a jet source sets it;
+    the kinetic energy, checked before, missed it); the run stops at the next output, says
+    how many particles, and keeps its outputs."""
+    scene = scene_from_dict(dambreak_dict(0.02, {"gravity": {}, "viscosity": {}, "xsph": {}}, 0.02),
+                            "dambreak")
+    solver = Solver(scene)
+    assert solver.non_finite() == 0
+    k = int(np.flatnonzero(solver.particles.movable)[0])
+    solver.particles.pos[k] = np.nan
+    assert solver.non_finite() == 1 and np.isfinite(solver.particles.vel).all()
+    with pytest.raises(SimulationError, match=r"dambreak: non-finite state at t = .*: \d+ particles"):
+        run_scene(scene, tmp_path, progress=False, solver=solver)
+    summary = json.loads((tmp_path / "run.json").read_text())
+    assert summary["status"].startswith("failed: SimulationError: ")
+    assert (tmp_path / "timeseries.h5").exists()

@@ -70,3 +70,16 @@ def test_extrapolated_inputs_follow_their_slope_inside_the_macro_step():
     sph.set_inputs({"piston.speed": 0.0})
     sph.advance(H, H)
     assert s.disp[s.group_index("piston"), 0] == pytest.approx(0.5 * a * H * H, rel=1e-12)
+
+
+def test_a_non_finite_position_stops_the_component_even_with_a_finite_velocity():
+    from coupling.component import ComponentError
+    from coupling.cosim import load_cosim as load
+
+    sph = load(DATA / "ship_piston.toml").components["sph"]
+    sph.initialise(0.0)
+    sph.set_inputs({"piston.speed": 0.0})
+    p = sph.solver.particles
+    p.pos[int(np.flatnonzero(p.movable)[0])] = np.nan
+    with pytest.raises(ComponentError, match=r"'sph': non-finite state at t = 0.01 s \(step \d+\): \d+ particles"):
+        sph.advance(0.0, 0.01)
