@@ -154,7 +154,9 @@ def separation(xi, yi, zi, pos, j, three_d):
 @njit(cache=True, inline="always")
 def _sweep_pairs(pos, keys, order, cell_start, nx, ny, nz, three_d, h2, i, pairs, s, cap,
                  movable, fluid_before):
-    """Neighbours j != i closer than sqrt(h2), the first `cap` of them written from pairs[s]
+    """Neighbours j closer than sqrt(h2) but not at x_i itself (i, and a particle that has
+    come to lie exactly on top of i: the kernel gradient is zero there and r_ij / r would be
+    0 / 0, NaN in every pair pass), the first `cap` of them written from pairs[s]
     on; returns their count. The particles of cell c are
     order[cell_start[c]:cell_start[c + 1]] (counting_sort), whether or not the arrays have
     been put in that order since. Branch-free: every candidate is written at the next free
@@ -174,7 +176,7 @@ def _sweep_pairs(pos, keys, order, cell_start, nx, ny, nz, three_d, h2, i, pairs
             j = order[m]
             r2 = separation(xi, yi, zi, pos, j, three_d)[3]
             pairs[s + min(c, cap)] = j
-            near = (r2 < h2) & (j != i)
+            near = (r2 < h2) & (r2 > 0.0)
             if fluid_before is not None:
                 near &= movable[j] | (not wall_i)
             c += near

@@ -37,12 +37,15 @@ def test_tunnel_water_takes_the_ship_jet_velocity(unberthing):
     v_jet = series["ship.jet_velocity->fluid.tunnel.jet_velocity"]
     assert 0.0 < v_jet[-1] < 8.9  # ramping up to the rated v_T = 8.84 m/s (eq. 18)
     k = solver.sources.index("tunnel")
-    lo, hi = solver.source_lower0[k] + solver.disp[solver.group_index("hull")], solver.source_upper0[k]
-    inside = (p.group < 0) & np.all((p.pos[:, :2] >= lo[:2]) & (p.pos[:, :2] <= hi[:2]), axis=1)
-    assert inside.sum() > 100
+    shift = solver.disp[solver.group_index("hull")]
+    band = 0.5 * solver.source_edge[k]  # the jet's full weight begins half its edge band inside the faces
+    lo, hi = solver.source_lower0[k] + shift + band, solver.source_upper0[k] + shift - band
+    assert band > 0.0
+    core = (p.group < 0) & np.all((p.pos[:, :2] >= lo[:2]) & (p.pos[:, :2] <= hi[:2]), axis=1)
+    assert core.sum() > 100
     # the jet blows towards the quay (-x); Gauss-Seidel: at the ship's speed after the step
-    assert np.allclose(p.vel[inside, 0], -v_jet[-1], rtol=1e-12)
-    assert np.allclose(p.vel[inside, 1], 0.0)
+    assert np.allclose(p.vel[core, 0], -v_jet[-1], rtol=1e-12)
+    assert np.allclose(p.vel[core, 1], 0.0)
 
 
 def test_hull_sways_with_the_ship(unberthing):

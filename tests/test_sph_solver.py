@@ -207,3 +207,22 @@ def test_restore_between_reorderings_replays_bit_for_bit():
         s.step()
     for a, b in zip(first, snapshot(s)):
         assert np.array_equal(a, b)
+
+
+def test_particles_on_top_of_each_other_do_not_turn_the_state_to_nan():
+    """Sand torn apart by a jet can clump (negative pressure) until two particles share a
+    position to the last bit: r_ij / r is then 0 / 0 in every pair pass. Such a pair is not a
+    neighbour pair (the kernel gradient is zero there); a run of the unberthing scene went to
+    NaN at 22.7 s that way."""
+    s = Solver(scene_from_dict(tank(), "t"))
+    state = s.save_state()
+    pos, vel, movable = state["pos"], state["vel"], state["movable"]
+    fluid, wall = np.flatnonzero(movable), np.flatnonzero(~movable)
+    pos[fluid[1]] = pos[fluid[0]]  # fluid on fluid
+    vel[fluid[1]] = vel[fluid[0]]
+    near = wall[np.argmin(np.linalg.norm(pos[wall] - pos[fluid[-1]], axis=1))]
+    pos[fluid[-1]] = pos[near]  # fluid on a wall particle (the wall safety net's 1 / r^2)
+    s.restore_state(state)  # lists and rates at these positions
+    for _ in range(5):
+        s.step()
+    assert s.non_finite() == 0
