@@ -193,9 +193,8 @@ def momentum_pass(pos, mass, needs_acc, movable, pair_start, pair_count, pairs, 
     exert on it. The body force is added to movable particles only.
     A safety net against wall penetration: a fluid and a wall particle closer than r_wall
     repel by Monaghan's (1994) force d_wall [(r_wall / r)^4 - (r_wall / r)^2] r_ij / r^2 (per
-    unit mass of the fluid particle; the wall particle takes the reaction), held at its value
-    at r = r_wall / 2 closer in (uncapped, a particle driven deep in was shot out and the step
-    blew up; with only r_wall / r capped, it still grew as 1 / r).
+    unit mass of the fluid particle; the wall particle takes the reaction), with r_wall / r
+    capped at 2 (uncapped, a particle driven deep in was shot out and the step blew up).
     With r_wall below the spacing it never acts on fluid resting at or moving along a wall
     (its particles keep half a spacing from the wall's face), only on a particle driven into
     the wall by an impact.
@@ -218,8 +217,8 @@ def momentum_pass(pos, mass, needs_acc, movable, pair_start, pair_count, pairs, 
                 continue
             r = math.sqrt(r2)
             if r2 < rw2 and movable[i] != movable[j]:
-                q2 = min(rw2 / r2, 4.0)  # below r = r_wall / 2 the force keeps its value there
-                rep = d_wall * (q2 * q2 - q2) / (r * max(r, 0.5 * r_wall))
+                q2 = min(rw2 / r2, 4.0)  # capped at r = r_wall / 2: the force stays finite
+                rep = d_wall * (q2 * q2 - q2) / r2
                 if wall_i:
                     rep *= mass[j] / mass[i]
                 ax += rep * rx

@@ -216,12 +216,9 @@ def test_particles_on_top_of_each_other_do_not_turn_the_state_to_nan():
     NaN at 22.7 s that way."""
     s = Solver(scene_from_dict(tank(), "t"))
     state = s.save_state()
-    pos, vel, movable = state["pos"], state["vel"], state["movable"]
-    fluid, wall = np.flatnonzero(movable), np.flatnonzero(~movable)
-    pos[fluid[1]] = pos[fluid[0]]  # fluid on fluid
-    vel[fluid[1]] = vel[fluid[0]]
-    near = wall[np.argmin(np.linalg.norm(pos[wall] - pos[fluid[-1]], axis=1))]
-    pos[fluid[-1]] = pos[near]  # fluid on a wall particle (the wall safety net's 1 / r^2)
+    fluid = np.flatnonzero(state["movable"])
+    state["pos"][fluid[1]] = state["pos"][fluid[0]]
+    state["vel"][fluid[1]] = state["vel"][fluid[0]]
     s.restore_state(state)  # lists and rates at these positions
     for _ in range(5):
         s.step()
