@@ -221,24 +221,25 @@ def neighbour_lists(pos, lower, upper, h, three_d, counts_before=None, movable=N
 @pytest.mark.parametrize("dim", (2, 3))
 def test_neighbour_lists_are_the_brute_force_pairs_without_self(dim):
     """Every list holds exactly the other particles closer than h (r^2 < h^2 as the passes
-    compute it), for shuffled particles (not in cell order), particles outside the grid box
+    compute it) and not on top of it (r = 0: the kernel gradient is zero there and r_ij / r
+    would be 0 / 0), for shuffled particles (not in cell order), particles outside the grid box
     and exact duplicates; a first search from empty counts overflows and is redone."""
     rng = np.random.default_rng(11)
     h = 0.1
     lower, upper = np.zeros(dim), np.ones(dim)
     n = 1200 if dim == 2 else 2500
     p = rng.uniform(-0.2, 1.2, (n, dim))
-    p[:30] = p[30:60]  # duplicates: neighbours at r = 0, not themselves
+    p[:30] = p[30:60]  # duplicates: at r = 0, not neighbours of each other
     pos = pad3(p)
     lists, count, overflow = neighbour_lists(pos, lower, upper, h, True if dim == 3 else None)
     d = pos[:, None, :] - pos[None, :, :]
     r2 = (d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1]) + d[..., 2] * d[..., 2]
-    near = (r2 < h * h) & ~np.eye(n, dtype=bool)
+    near = (r2 < h * h) & (r2 > 0.0)
     assert overflow > 0  # empty counts: every list with a neighbour overflowed at first
     for i in range(n):
         assert lists[i] == set(np.flatnonzero(near[i]).tolist())
     assert np.array_equal(count, near.sum(axis=1))
-    assert count[:30].min() >= 1 and count.max() > 3
+    assert all(k + 30 not in lists[k] and k not in lists[k + 30] for k in range(30)) and count.max() > 3
 
 
 @pytest.mark.parametrize("dim", (2, 3))
@@ -254,7 +255,7 @@ def test_wall_lists_hold_only_the_fluid_and_fluid_lists_everything(dim):
     lists, count, _ = neighbour_lists(pos, np.zeros(dim), np.ones(dim), h, True if dim == 3 else None,
                                       movable=movable)
     r2 = np.sum((pos[:, None, :] - pos[None, :, :]) ** 2, axis=2)
-    near = (r2 < h * h) & ~np.eye(n, dtype=bool)
+    near = (r2 < h * h) & (r2 > 0.0)
     for i in range(n):
         expect = near[i] if movable[i] else near[i] & movable
         assert lists[i] == set(np.flatnonzero(expect).tolist())
