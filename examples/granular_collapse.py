@@ -144,7 +144,7 @@ def collapse(scene, t_end: float, stop_at_rest: bool, progress: bool,
             s.advance_to(min(s.t + CHUNK, t_end))
             fl = sample()
             times.append(s.t)
-            if not (np.all(np.isfinite(p.pos)) and np.all(np.isfinite(p.rho))):
+            if s.non_finite():
                 stable = False
                 break
             rho_dev = max(rho_dev, float(np.abs(p.rho[fl] / s.eos.rho0[p.mat[fl]] - 1).max()))

@@ -93,7 +93,7 @@ def run_case(suspension: bool, dx: float, out: Path, progress: bool, end_time: f
         for t in marks:
             solver.advance_to(t)
             fluid = p.group < 0
-            if not (np.all(np.isfinite(p.pos)) and np.all(np.isfinite(p.rho))):
+            if solver.non_finite():
                 stable = False
                 break
             front_t.append(solver.t)

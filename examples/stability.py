@@ -78,7 +78,7 @@ def trace(d: dict, steps: int | None = None, t_end: float | None = None, speed_s
             x = p.pos[fl, : s.dim]
             past = float(max((inside[0] - x).max(), (x - inside[1]).max(), 0.0)) / s.scene.dx
         rows.append((s.t, speed, dev, past))
-        if not math.isfinite(speed) or speed > STOP_SPEED:
+        if s.non_finite() or speed > STOP_SPEED:
             status = f"blew up at t = {s.t:.3g} s, step {s.steps}"
             break
     r = np.array(rows)

@@ -115,7 +115,7 @@ def run_wave(wave: str, dx: float, out: Path, progress: bool = True, end_time: f
             "reflection_coefficient": reflection, "target_T": period, "measured_T": t_meas,
             "T_error": t_meas / period - 1.0, "gauge_x": x_g, "window_s": [start, float(t[-1])],
             "waves_counted": n_waves, "max_density_deviation": rho_dev,
-            "finite": bool(np.all(np.isfinite(p.vel))), "particles_removed": solver.removed,
+            "finite": solver.non_finite() == 0, "particles_removed": solver.removed,
             "_series": (t, eta, theory)}
 
 
