@@ -6,8 +6,10 @@ omega1 = omega2 = 10 rad/s (rigid rotation, no shear); case 2: omega1 = 0,
 omega2 = 10 rad/s (NOTES.md item 8). Starting from rest, each runs 0.8 s, about
 eleven viscous time scales (R2 - R1)^2 / (pi^2 nu); the normalised profile
 (v - v(R1)) / (v(R2) - v(R1)) in radial bins of width dx is compared with
-v = A r + B / r (../shared/reference/couette_axisymmetric_analytical.csv).
-About 30 s per case.
+v = A r + B / r (../shared/reference/couette_axisymmetric_analytical.csv): the steady
+profile, the mean of the snapshots over the last quarter of the run (every 0.02 s), and the
+final one. The walls carry the fluid's stress extrapolated to them, and the particles are
+shifted (see README, Couette). About a minute per case.
 """
 from __future__ import annotations
 
@@ -15,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from coupling.report.bed import read_snapshot, snapshot_files
 from examples._common import Stopwatch, pyplot, read_csv, save_figure
 from sph_core.run import run_scene
 from sph_core.scene import scene_from_dict
@@ -26,6 +29,7 @@ MU = 1000.0  # dynamic viscosity [Pa s]
 DX = 0.025  # default particle spacing [m]
 END = 0.8  # simulated time [s]
 CASES = ((10.0, 10.0), (0.0, 10.0))  # (omega1, omega2) [rad/s]
+SNAPSHOTS = 40  # over the run; the steady profile is the mean of the last quarter's
 
 
 def analytic(r, w1, w2):
@@ -53,18 +57,17 @@ def scene_dict(w1: float, w2: float, dx: float = DX, end_time: float = END) -> d
              "r_inner": R2, "r_outer": R2 + t},
         ],
         "walls": walls,
-        "effects": {"viscosity": {}, "xsph": {}},
-        "output": {"snapshot_interval": end_time / 4, "monitor_interval": end_time / 100},
+        "boundary": {"wall_stress": "extrapolated"},
+        "effects": {"viscosity": {}, "xsph": {}, "shifting": {}},
+        "output": {"snapshot_interval": end_time / SNAPSHOTS, "monitor_interval": end_time / 100},
     }
 
 
-def profile(solver: Solver, dx: float):
+def profile(pos, vel, fluid, dx: float):
     """Mean circumferential velocity of fluid particles in radial bins of width dx."""
-    p = solver.particles
-    f = p.group < 0
-    x, y = p.pos[f, 0], p.pos[f, 1]
+    x, y = pos[fluid, 0], pos[fluid, 1]
     r = np.hypot(x, y)
-    vphi = (x * p.vel[f, 1] - y * p.vel[f, 0]) / r
+    vphi = (x * vel[fluid, 1] - y * vel[fluid, 0]) / r
     edges = np.arange(R1, R2 + 0.5 * dx, dx)
     k = np.clip(np.digitize(r, edges) - 1, 0, edges.size - 2)
     cnt = np.bincount(k, minlength=edges.size - 1)
@@ -79,13 +82,19 @@ def run_case(w1: float, w2: float, dx: float, out: Path, progress: bool, end_tim
     solver = Solver(scene)
     with Stopwatch() as sw:
         summary = run_scene(scene, out, progress=progress, solver=solver)
-    r, v = profile(solver, dx)
+    late = [s for s in map(read_snapshot, snapshot_files(out)) if s.time >= 0.75 * end_time - 1e-9]
+    steady = [profile(s.data["position"], s.data["velocity"], s.data["wall_group"] < 0, dx) for s in late]
+    r, v = (np.mean([q[k] for q in steady], axis=0) for k in (0, 1))
+    p = solver.particles
+    r_end, v_end = profile(p.pos, p.vel, p.group < 0, dx)
     v1, v2 = w1 * R1, w2 * R2
+    exact = lambda radius: (analytic(radius, w1, w2) - v1) / (v2 - v1)  # noqa: E731
     vn = (v - v1) / (v2 - v1)
-    vn_exact = (analytic(r, w1, w2) - v1) / (v2 - v1)
     res = {"omega1": w1, "omega2": w2, "dx": dx, "particles": summary["particles"],
            "steps": summary["steps"], "wall_s": sw.seconds,
-           "max_profile_error": float(np.max(np.abs(vn - vn_exact))),
+           "max_profile_error": float(np.max(np.abs(vn - exact(r)))),
+           "max_profile_error_final": float(np.max(np.abs((v_end - v1) / (v2 - v1) - exact(r_end)))),
+           "profile_snapshots": len(late),
            "_profile": ((r - R1) / (R2 - R1), vn)}
     if w1 == w2:
         res["max_angular_velocity_deviation"] = float(np.max(np.abs(v / r - w1)) / w1)
@@ -115,12 +124,13 @@ def run(dx: float | None = None, out: str | Path = "runs/validate/couette", prog
 
 
 def describe(r: dict) -> str:
-    lines = ["couette: omega1, omega2, dx, particles, steps, wall s, max normalised profile error"]
+    lines = ["couette: omega1, omega2, dx, particles, steps, wall s, max normalised profile error "
+             "(steady: last quarter's mean; final)"]
     for c in r["cases"]:
         extra = (f", rigid-rotation angular velocity deviation {100 * c['max_angular_velocity_deviation']:.2f}%"
                  if "max_angular_velocity_deviation" in c else "")
         lines.append(f"  {c['omega1']:g} {c['omega2']:g} {c['dx']} {c['particles']} {c['steps']} "
-                     f"{c['wall_s']:.1f}  {c['max_profile_error']:.4f}{extra}")
+                     f"{c['wall_s']:.1f}  {c['max_profile_error']:.4f}; {c['max_profile_error_final']:.4f}{extra}")
     lines.append(f"  figure {r['figure']}")
     return "\n".join(lines)
 

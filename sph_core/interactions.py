@@ -21,6 +21,7 @@ from sph_core.physics.soil.mohr_coulomb import soil_viscosity
 from sph_core.physics.suspension.chezy import blend, chezy_viscosity
 from sph_core.physics.turbulence.smagorinsky import strain_magnitude, turbulent_viscosity
 from sph_core.physics.viscosity.newtonian import viscosity
+from sph_core.physics.wall_stress.extrapolated import pair_stress
 
 TWO_THIRDS = 2.0 / 3.0
 
@@ -185,7 +186,7 @@ def stress_pass(rho, vel, mat, eos, visc, turb, soil, susp, strain, conc, p, p_r
 
 @njit(cache=True, parallel=True, error_model="numpy")
 def momentum_pass(pos, mass, needs_acc, movable, pair_start, pair_count, pairs, spread, three_d, h, sigma,
-                  visc, gravity, p_rho2, tau_rho2, acc, r_wall, d_wall, kgc, corr):
+                  visc, gravity, p_rho2, tau_rho2, acc, r_wall, d_wall, kgc, corr, rho, wall_stress):
     """Momentum, eq. 3 with sigma = -p I + tau (eq. 4):
     dv_i/dt = sum_j m_j (sigma_i / rho_i^2 + sigma_j / rho_j^2) . grad_i W_ij + f_i / rho_i.
     Computed for particles flagged needs_acc (fluid, and walls whose force is wanted);
@@ -199,7 +200,9 @@ def momentum_pass(pos, mass, needs_acc, movable, pair_start, pair_count, pairs, 
     (its particles keep half a spacing from the wall's face), only on a particle driven into
     the wall by an impact.
     With kgc (physics/gradient_correction) the pressure term takes the corrected kernel
-    gradients L_i grad W_ij and L_j grad W_ij (corr: L of each particle)."""
+    gradients L_i grad W_ij and L_j grad W_ij (corr: L of each particle). With wall_stress
+    (physics/wall_stress) a fluid-wall pair takes the fluid's stress carried to the wall
+    particle for the wall's."""
     rw2 = r_wall * r_wall
     for k in prange(spread.size):
         i = spread[k]
@@ -241,15 +244,15 @@ def momentum_pass(pos, mass, needs_acc, movable, pair_start, pair_count, pairs, 
                 if three_d is not None:
                     az -= pp * dwz
             if visc is not None:
-                txx = tau_rho2[i, 0] + tau_rho2[j, 0]
-                tyy = tau_rho2[i, 1] + tau_rho2[j, 1]
-                txy = tau_rho2[i, 3] + tau_rho2[j, 3]
+                txx = pair_stress(tau_rho2, rho, movable, wall_stress, i, j, 0, rx, ry, rz)
+                tyy = pair_stress(tau_rho2, rho, movable, wall_stress, i, j, 1, rx, ry, rz)
+                txy = pair_stress(tau_rho2, rho, movable, wall_stress, i, j, 3, rx, ry, rz)
                 ax += txx * dwx + txy * dwy
                 ay += txy * dwx + tyy * dwy
                 if three_d is not None:
-                    tzz = tau_rho2[i, 2] + tau_rho2[j, 2]
-                    txz = tau_rho2[i, 4] + tau_rho2[j, 4]
-                    tyz = tau_rho2[i, 5] + tau_rho2[j, 5]
+                    tzz = pair_stress(tau_rho2, rho, movable, wall_stress, i, j, 2, rx, ry, rz)
+                    txz = pair_stress(tau_rho2, rho, movable, wall_stress, i, j, 4, rx, ry, rz)
+                    tyz = pair_stress(tau_rho2, rho, movable, wall_stress, i, j, 5, rx, ry, rz)
                     ax += txz * dwz
                     ay += tyz * dwz
                     az += txz * dwx + tyz * dwy + tzz * dwz

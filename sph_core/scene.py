@@ -1,12 +1,12 @@
 """Scenes: the TOML description of an SPH case, validated before any work starts.
 
 Tables: [scene] (name, dim, dx, end_time, support, skin), [domain] (min, max), [sound] (v_max, mach),
-[initial] (hydrostatic_level), [boundary] (walls, repulsion), [[materials]], [[blocks]],
+[initial] (hydrostatic_level), [boundary] (walls, repulsion, wall_stress), [[materials]], [[blocks]],
 [[walls]], [[sources]],
 [effects.*], [output], [[monitors]]. Blocks: box, tank, polygon (2D, vertices), annulus,
 hdf5; monitors: extent, pressure, surface, bed, scour (sph_core.monitors); effects: gravity,
 viscosity, xsph, turbulence, soil, suspension, density_diffusion, damping (a wave-absorbing
-zone). A material with a friction_angle [deg] (and optionally
+zone), gradient_correction, shifting. A material with a friction_angle [deg] (and optionally
 cohesion [Pa], max_viscosity [Pa s]) is a soil material: eq. 14 sets its viscosity when
 [effects.soil] is on. Loading rejects unknown keys, wrong types and impossible
 values with a one-line SceneError naming the file, the key and the value.
@@ -26,6 +26,7 @@ from sph_core.physics.damping.zone import RATE as DAMPING_RATE
 from sph_core.physics.density_diffusion.fourtakas import DELTA as DIFFUSION_DELTA
 from sph_core.physics.eos.tait import MACH
 from sph_core.physics.gradient_correction.bonet_lok import FADE as CORRECTION_FADE, FULL as CORRECTION_FULL
+from sph_core.physics.shifting.sun import COEFFICIENT as SHIFT_COEFFICIENT
 from sph_core.physics.soil.mohr_coulomb import COHESION, MU_MAX
 from sph_core.physics.suspension.chezy import CF, LOWER, UPPER
 from sph_core.physics.turbulence.smagorinsky import CS
@@ -36,6 +37,7 @@ BLOCK_KINDS = ("box", "tank", "polygon", "annulus", "hdf5")
 MOTION_KINDS = ("fixed", "constant", "table", "external")
 MONITOR_KINDS = ("extent", "pressure", "surface", "bed", "scour")
 WALL_MODELS = ("generalised", "dynamic")  # see sph_core/walls.py
+WALL_STRESSES = ("mean", "extrapolated")  # generalised walls' viscous stress, physics/wall_stress
 WALL_LAYERS = 3  # wall thickness in particles: covers the support h = 2.4 dx
 SUPPORT_RANGE = (2.0, 6.0)  # [scene] support: kernel support radius h / dx allowed
 SKIN_MAX = 0.5  # [scene] skin: neighbour-list skin, at most this share of h
@@ -125,6 +127,7 @@ class Scene:
     wall_model: str = "generalised"  # [boundary] walls: "generalised" or "dynamic"
     vtk: bool = False  # [output] vtk: snapshots also as ParaView .vtp files with a .pvd series
     wall_repulsion: float = WALL_REPULSION  # [boundary] repulsion: range of the wall safety net [spacings], 0 off
+    wall_stress: str = "mean"  # [boundary] wall_stress: "mean" (Shepard) or "extrapolated" from the fluid
     mach: float = MACH  # [sound] mach: v_max / c, at most 0.1 (eq. 12)
     support: float = SUPPORT_PER_DX  # [scene] support: kernel support radius h in spacings
     skin: float = 0.0  # [scene] skin: lists reach (1 + skin) h, kept until a particle moves skin h / 2
@@ -166,6 +169,7 @@ def _effects(t: Table | None, dim: int) -> dict:
         "damping": lambda e: _damping(e, dim),
         "density_diffusion": lambda e: {"delta": e.number("delta", DIFFUSION_DELTA, min=0.0)},
         "gradient_correction": _gradient_correction,
+        "shifting": lambda e: {"coefficient": e.number("coefficient", SHIFT_COEFFICIENT, positive=True)},
     }
     for name in list(t.data):
         if name not in parsers:
@@ -431,11 +435,15 @@ def scene_from_dict(data: dict, source: str = "<scene>") -> Scene:
     bnd = root.table("boundary", None)
     wall_model = "generalised"
     repulsion = WALL_REPULSION
+    wall_stress = "mean"
     if bnd is not None:
         wall_model = bnd.string("walls", wall_model, choices=WALL_MODELS)
         repulsion = bnd.number("repulsion", repulsion)
         if not 0.0 <= repulsion < 1.0:
             raise bnd.fail("repulsion", repulsion, "must be in [0, 1) spacings (0: off)")
+        wall_stress = bnd.string("wall_stress", wall_stress, choices=WALL_STRESSES)
+        if wall_stress != "mean" and wall_model != "generalised":
+            raise bnd.fail("wall_stress", wall_stress, 'needs walls = "generalised"')
         bnd.done()
     ini = root.table("initial", None)
     level = None
@@ -460,4 +468,4 @@ def scene_from_dict(data: dict, source: str = "<scene>") -> Scene:
     root.done()
     return Scene(source, name, dim, dx, end_time, (lo, hi), tuple(materials), blocks, walls,
                  effects, monitors, v_max, level, snap, mon, description, sources, wall_model, vtk,
-                 repulsion, mach, support, skin)
+                 repulsion, wall_stress, mach, support, skin)

@@ -17,10 +17,12 @@ from sph_core.physics.damping.zone import damp_velocities, damping_zone_for
 from sph_core.physics.density_diffusion.fourtakas import density_diffusion_for
 from sph_core.physics.eos.tait import tait_for
 from sph_core.physics.gradient_correction.bonet_lok import GradientCorrection, correction_pass
+from sph_core.physics.shifting.sun import apply_shift, shift_pass, shifting_for
 from sph_core.physics.soil.mohr_coulomb import mohr_coulomb_for
 from sph_core.physics.suspension.chezy import SOIL, WATER, chezy_for, phase_labels
 from sph_core.physics.turbulence.smagorinsky import smagorinsky_for
 from sph_core.physics.viscosity.newtonian import Newtonian
+from sph_core.physics.wall_stress.extrapolated import ExtrapolatedWallStress, stress_gradient_pass
 from sph_core.physics.xsph.monaghan import XSPH
 from sph_core.scene import Scene, WallMotion
 from sph_core.schema import SceneError
@@ -32,7 +34,7 @@ EMPTY2 = np.zeros((0, 3))
 PARTICLE_STATE = ("keys", "acc", "drho", "strain", "conc", "mu_eff", "pair_count")
 # per-particle arrays that each step recomputes, resized with the particle set (order, the sort's,
 # is also read until the next sort, so save_state keeps it)
-WORK = ("order", "p", "p_rho2", "xsph_dv", "tau_rho2", "vel_visc", "corr")
+WORK = ("order", "p", "p_rho2", "xsph_dv", "tau_rho2", "vel_visc", "corr", "stress_grad", "shift_dv")
 # steps between reorderings of the particle arrays by cell (for memory locality); in between,
 # the neighbour search reads the cells through the counting sort's order
 REORDER_EVERY = 10
@@ -123,6 +125,8 @@ class Solver:
         dd = scene.effects.get("density_diffusion")
         self.diffusion = (density_diffusion_for(dd["delta"], self.h, self.eos, self.gravity)
                           if dd is not None else None)
+        sh = scene.effects.get("shifting")
+        self.shifting = shifting_for(sh["coefficient"], self.h, self.v_max, scene.dx) if sh is not None else None
         several_rho0 = np.unique(rho0[p.mat[p.group < 0]]).size > 1  # e.g. water and soil
         if scene.hydrostatic_level is not None:
             gz = self.gravity[self.dim - 1] if self.gravity else 0.0
@@ -171,6 +175,9 @@ class Solver:
         self.fluid_walls = (FluidWalls(scene.dx ** scene.dim)
                             if self.generalised_walls and (several_rho0 or variable_mu) else None)
         self.vel_visc = np.zeros((n, 3)) if self.no_slip else EMPTY2
+        extrapolate = self.no_slip and scene.wall_stress == "extrapolated"
+        self.stress_grad = np.zeros((n, 18)) if extrapolate else np.zeros((0, 18))
+        self.shift_dv = np.zeros((n, 3)) if self.shifting is not None else EMPTY2
         self._scratch = {}
         self.removed = 0  # fluid particles taken out after leaving the domain
         self._domain = (np.asarray(lo, float), np.asarray(hi, float))
@@ -427,9 +434,15 @@ class Solver:
         if self.kgc is not None:
             correction_pass(p.pos, p.mass, p.rho, p.movable, *pairs, self.three_d, self.h, self.sigma,
                             self.kgc, self.corr)
+        wall_stress = None
+        if self.stress_grad.shape[0]:
+            stress_gradient_pass(p.pos, p.mass, p.rho, p.movable, *pairs, self.three_d, self.h, self.sigma,
+                                 self.tau_rho2, self.stress_grad)
+            wall_stress = ExtrapolatedWallStress(self.stress_grad)
         momentum_pass(p.pos, p.mass, p.needs_acc, p.movable, *pairs, self.three_d, self.h, self.sigma,
                       self.visc, self.gravity, self.p_rho2, self.tau_rho2, self.acc,
-                      self.scene.wall_repulsion * self.scene.dx, self.v_max ** 2, self.kgc, self.corr)
+                      self.scene.wall_repulsion * self.scene.dx, self.v_max ** 2, self.kgc, self.corr,
+                      p.rho, wall_stress)
 
     def stable_dt(self) -> float:
         p = self.particles
@@ -454,6 +467,11 @@ class Solver:
             self._place_walls()
         self._remove_escaped()
         self._sort()
+        if self.shifting is not None:  # self.acc is dead until _acceleration: the shift's buffer
+            shift_pass(p.pos, self.vel_visc if self.no_slip else p.vel, p.mass, p.rho, p.movable,
+                       *self.pair_lists(), self.three_d, self.h, self.sigma, self.shifting, dt, self.acc,
+                       self.shift_dv)
+            apply_shift(p.pos, p.vel, self.acc, self.shift_dv, p.movable)
         self._acceleration()
         kick(p.vel, self.acc, p.movable, dt)
         if self.damping is not None:

@@ -1,6 +1,5 @@
 """The validation cases at coarse resolutions: the same code paths as `kolk validate`,
 with tolerances that still catch a wrong implementation."""
-import math
 
 import numpy as np
 import pytest
@@ -43,13 +42,15 @@ def test_couette_rigid_rotation_has_no_spurious_shear(tmp_path):
     assert res["max_angular_velocity_deviation"] < 0.08
 
 
-def test_couette_sheared_case_transmits_the_outer_wall_speed(tmp_path):
+def test_couette_sheared_case_follows_the_analytic_profile(tmp_path):
     res = couette.run_case(0.0, 10.0, 0.05, tmp_path, False, 0.4)
     rt, vn = res["_profile"]
     # the profile rises from the fixed inner to the moving outer wall
     assert np.all(np.diff(vn) > -0.02)
     assert vn[-1] > 0.9 and vn[0] < 0.4
-    assert math.isfinite(res["max_profile_error"])
+    # R1 = 3 spacings: 0.019 here; with the Shepard-mean wall stress and no shifting the fluid
+    # slips at the inner cylinder and misses by 0.08
+    assert res["max_profile_error"] < 0.035 and res["profile_snapshots"] >= 10
 
 
 def test_louvain_surges_below_ritter_and_erodes_the_bed(tmp_path):

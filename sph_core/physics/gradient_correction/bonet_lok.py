@@ -24,6 +24,7 @@ from typing import NamedTuple
 from numba import njit, prange
 
 from sph_core.kernel import dw_dr, w
+from sph_core.linalg import symmetric_cofactors
 from sph_core.neighbours import separation
 
 FADE = 0.5  # kernel sum at and below which the correction is off [-]
@@ -89,14 +90,7 @@ def correction_pass(pos, mass, rho, movable, pair_start, pair_count, pairs, spre
             corr[i, 1] = a / det
             corr[i, 3] = -d / det
         else:
-            # inverse of the symmetric [[a, d, e], [d, b, g], [e, g, c]]
-            c00 = b * c - g * g
-            c11 = a * c - e * e
-            c22 = a * b - d * d
-            c01 = e * g - d * c
-            c02 = d * g - b * e
-            c12 = d * e - a * g
-            det = a * c00 + d * c01 + e * c02
+            c00, c11, c22, c01, c02, c12, det = symmetric_cofactors(a, b, c, d, e, g)
             if det <= 1e-6:
                 continue
             corr[i, 0] = c00 / det

@@ -1,0 +1,1 @@
+"""Particle shifting: keeps the particle distribution uniform."""

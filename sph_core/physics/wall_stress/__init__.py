@@ -1,0 +1,1 @@
+"""The viscous stress a wall particle passes on to the fluid."""

@@ -1,0 +1,114 @@
+"""Wall stress extrapolated from the fluid ([boundary] wall_stress = "extrapolated"); not in the seed.
+
+Generalised walls give a wall particle the Shepard mean of the fluid's strain
+(interactions.wall_strain_pass): the stress at the fluid around it, not at the wall particle.
+Where the stress varies across the wall that holds the fluid too weakly: at Couette case 2's
+fixed inner cylinder tau_r_phi grows as 1/r^2 towards the wall, the wall rings carried 0.67
+and 0.45 of it, and the first fluid ring was pulled forward at 123 m/s^2 (a third of the
+viscous scale nu v / dx^2) on the exact profile. As Adami, Hu & Adams (2012) carry the
+pressure to a wall particle with the momentum equation, here each fluid particle f carries
+its own stress to a wall particle w of its pair by its stress gradient,
+
+    tau_w = tau_f + (x_w - x_f) . grad tau_f,
+    grad tau_f = L_f sum_fluid V_j (tau_j - tau_f) grad_f W_fj,  L_f = [sum_fluid V_j (x_j - x_f) (x) grad_f W_fj]^-1,
+
+the gradient over the fluid neighbours only, corrected so that it is exact for a linear
+stress field. Where their spread is too thin for it (an eigenvalue of L_f^-1 below
+MIN_SPREAD: a corner or a spray), the gradient is taken as zero and tau_w = tau_f. Both sides
+of a fluid-wall pair use this tau_w in eq. 3, so the wall takes the reaction of what it exerts.
+"""
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit, prange
+
+from sph_core.kernel import dw_dr
+from sph_core.linalg import symmetric_cofactors
+from sph_core.neighbours import separation
+
+MIN_SPREAD = 0.25  # smallest eigenvalue of the fluid's moment matrix for a gradient [-]
+
+
+class ExtrapolatedWallStress(NamedTuple):
+    grad: np.ndarray  # (n, 18): d tau_c / d x_a at [n, 3 c + a], fluid next to walls [Pa/m]
+
+
+@njit(cache=True, inline="always")
+def pair_stress(tau_rho2, rho, movable, wall_stress, i, j, c, rx, ry, rz):
+    """Component c of tau_i / rho_i^2 + tau_j / rho_j^2 in eq. 3 (r_ij = (rx, ry, rz)); for a
+    fluid-wall pair with extrapolated wall stress, the wall particle's tau is tau_w above."""
+    if wall_stress is not None:
+        if movable[i] != movable[j]:
+            if movable[i]:
+                f, wl, ex, ey, ez = i, j, -rx, -ry, -rz  # x_w - x_f = -r_ij
+            else:
+                f, wl, ex, ey, ez = j, i, rx, ry, rz
+            g = wall_stress.grad
+            tau_w = (tau_rho2[f, c] * rho[f] * rho[f]
+                     + ex * g[f, 3 * c] + ey * g[f, 3 * c + 1] + ez * g[f, 3 * c + 2])
+            return tau_rho2[f, c] + tau_w / (rho[wl] * rho[wl])
+    return tau_rho2[i, c] + tau_rho2[j, c]
+
+
+@njit(cache=True, inline="always")
+def spread_enough(m00, m11, m22, m01, m02, m12):
+    """Whether the symmetric moment matrix has no eigenvalue below MIN_SPREAD: M - MIN_SPREAD I
+    positive definite, by its leading principal minors (Sylvester's criterion)."""
+    a, b, c = m00 - MIN_SPREAD, m11 - MIN_SPREAD, m22 - MIN_SPREAD
+    return (a > 0.0 and a * b - m01 * m01 > 0.0
+            and a * (b * c - m12 * m12) - m01 * (m01 * c - m12 * m02) + m02 * (m01 * m12 - b * m02) > 0.0)
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def stress_gradient_pass(pos, mass, rho, movable, pair_start, pair_count, pairs, spread, three_d, h, sigma,
+                         tau_rho2, grad):
+    """grad tau of every fluid particle with a wall particle among its neighbours (else 0)."""
+    n_c = 6 if three_d is not None else 4  # 2D: xx, yy, zz, xy (xz, yz vanish)
+    for k in prange(spread.size):
+        i = spread[k]
+        for c in range(18):
+            grad[i, c] = 0.0
+        if not movable[i]:
+            continue
+        start, stop = pair_start[i], pair_start[i] + pair_count[i]
+        near = False
+        for slot in range(start, stop):
+            if not movable[pairs[slot]]:
+                near = True
+                break
+        if not near:
+            continue
+        m00 = m11 = m01 = m02 = m12 = 0.0
+        m22 = 0.0 if three_d is not None else 1.0
+        for slot in range(start, stop):  # into grad[i]: sum_j V_j (tau_j - tau_i) grad_i W_ij
+            j = pairs[slot]
+            if not movable[j]:
+                continue
+            rx, ry, rz, r2 = separation(pos[i, 0], pos[i, 1], pos[i, 2], pos, j, three_d)
+            r = math.sqrt(r2)
+            f = dw_dr(r, h, sigma) / r * mass[j] / rho[j]  # 0 beyond h
+            gx, gy, gz = f * rx, f * ry, f * rz  # V_j grad_i W_ij; x_j - x_i = -r_ij
+            m00 -= rx * gx
+            m11 -= ry * gy
+            m01 -= rx * gy
+            if three_d is not None:
+                m22 -= rz * gz
+                m02 -= rx * gz
+                m12 -= ry * gz
+            for c in range(n_c):
+                d = tau_rho2[j, c] * rho[j] * rho[j] - tau_rho2[i, c] * rho[i] * rho[i]
+                grad[i, 3 * c] += d * gx
+                grad[i, 3 * c + 1] += d * gy
+                grad[i, 3 * c + 2] += d * gz
+        if not spread_enough(m00, m11, m22, m01, m02, m12):
+            for c in range(18):
+                grad[i, c] = 0.0
+            continue
+        c00, c11, c22, c01, c02, c12, det = symmetric_cofactors(m00, m11, m22, m01, m02, m12)
+        inv_det = 1.0 / det
+        for c in range(n_c):  # grad_a = sum_b g_b (M^-1)_ba
+            g0, g1, g2 = grad[i, 3 * c], grad[i, 3 * c + 1], grad[i, 3 * c + 2]
+            grad[i, 3 * c] = (g0 * c00 + g1 * c01 + g2 * c02) * inv_det
+            grad[i, 3 * c + 1] = (g0 * c01 + g1 * c11 + g2 * c12) * inv_det
+            grad[i, 3 * c + 2] = (g0 * c02 + g1 * c12 + g2 * c22) * inv_det
