@@ -2,7 +2,7 @@
 
 Generalised walls give a wall particle the Shepard mean of the fluid's strain
 (interactions.wall_strain_pass): the stress at the fluid around it, not at the wall particle.
-Where the stress varies across the wall that holds the fluid too weakly: at Couette case 2's
+Where the stress varies across the wall, that holds the fluid too weakly: at Couette case 2's
 fixed inner cylinder tau_r_phi grows as 1/r^2 towards the wall, the wall rings carried 0.67
 and 0.45 of it, and the first fluid ring was pulled forward at 123 m/s^2 (a third of the
 viscous scale nu v / dx^2) on the exact profile. As Adami, Hu & Adams (2012) carry the
