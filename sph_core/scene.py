@@ -26,7 +26,7 @@ from sph_core.physics.damping.zone import RATE as DAMPING_RATE
 from sph_core.physics.density_diffusion.fourtakas import DELTA as DIFFUSION_DELTA
 from sph_core.physics.eos.tait import MACH
 from sph_core.physics.gradient_correction.bonet_lok import FADE as CORRECTION_FADE, FULL as CORRECTION_FULL
-from sph_core.physics.shifting.sun import COEFFICIENT as SHIFT_COEFFICIENT
+from sph_core.physics.shifting.fickian import COEFFICIENT as SHIFT_COEFFICIENT
 from sph_core.physics.soil.mohr_coulomb import COHESION, MU_MAX
 from sph_core.physics.suspension.chezy import CF, LOWER, UPPER
 from sph_core.physics.turbulence.smagorinsky import CS

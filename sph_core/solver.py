@@ -17,7 +17,7 @@ from sph_core.physics.damping.zone import damp_velocities, damping_zone_for
 from sph_core.physics.density_diffusion.fourtakas import density_diffusion_for
 from sph_core.physics.eos.tait import tait_for
 from sph_core.physics.gradient_correction.bonet_lok import GradientCorrection, correction_pass
-from sph_core.physics.shifting.sun import apply_shift, shift_pass, shifting_for
+from sph_core.physics.shifting.fickian import apply_shift, shift_pass, shifting_for
 from sph_core.physics.soil.mohr_coulomb import mohr_coulomb_for
 from sph_core.physics.suspension.chezy import SOIL, WATER, chezy_for, phase_labels
 from sph_core.physics.turbulence.smagorinsky import smagorinsky_for

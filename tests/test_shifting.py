@@ -1,4 +1,4 @@
-"""Particle shifting (sph_core/physics/shifting/sun.py).
+"""Particle shifting (sph_core/physics/shifting/fickian.py).
 
 Facts checked:
 - shifting evens out a disordered block of fluid in a tank: the spread of the distance to the
@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from sph_core.physics.shifting.sun import SURFACE, apply_shift, shift_pass
+from sph_core.physics.shifting.fickian import SURFACE, apply_shift, shift_pass
 from sph_core.scene import scene_from_dict
 from sph_core.schema import SceneError
 from sph_core.solver import Solver
