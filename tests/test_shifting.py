@@ -86,7 +86,8 @@ def test_free_surface_particles_are_not_shifted():
 
 
 def test_shifting_is_off_unless_named_and_its_coefficient_must_be_positive():
-    assert Solver(scene_from_dict(scene({}), "shift.toml")).shifting is None
+    off = Solver(scene_from_dict(scene({}), "shift.toml"))
+    assert off.shifting is None and off.shift_dv.size == 0  # nothing computed, nothing allocated
     with pytest.raises(SceneError) as err:
         scene_from_dict(scene({"shifting": {"coefficient": 0.0}}), "shift.toml")
     assert "shift.toml" in str(err.value) and "effects.shifting.coefficient" in str(err.value)
