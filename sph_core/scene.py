@@ -453,6 +453,9 @@ def scene_from_dict(data: dict, source: str = "<scene>") -> Scene:
 
     effects = _effects(root.table("effects", None), dim)
     _check_effects(effects, materials, source)
+    if wall_stress != "mean" and "viscosity" not in effects:
+        raise SceneError(f"{source}: boundary.wall_stress = {wall_stress!r}: needs [effects.viscosity] "
+                         "(the stress it extrapolates)")
     out = root.table("output", None)
     snap = mon = None
     vtk = False

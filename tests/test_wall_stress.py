@@ -118,6 +118,14 @@ def test_bad_wall_stress_is_a_scene_error(boundary, shown):
     assert "couette.toml" in str(err.value) and "wall_stress" in str(err.value) and shown in str(err.value)
 
 
+def test_extrapolated_wall_stress_without_viscosity_is_a_scene_error():
+    d = couette.scene_dict(0.0, 10.0)
+    del d["effects"]["viscosity"]
+    with pytest.raises(SceneError) as err:
+        scene_from_dict(d, "couette.toml")
+    assert "couette.toml: boundary.wall_stress = 'extrapolated': needs [effects.viscosity]" in str(err.value)
+
+
 def test_mean_wall_stress_allocates_no_gradient():
     s = box_in_tank(2, wall_stress="mean")
     assert s.stress_grad.size == 0

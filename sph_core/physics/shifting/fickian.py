@@ -71,20 +71,23 @@ def shift_pass(pos, vel, mass, rho, movable, pair_start, pair_count, pairs, spre
             wij = w(r, h, sigma)
             gamma += vj * wij
             fw = vj * dw_dr(r, h, sigma) / r
-            ax, ay, az = fw * rx, fw * ry, fw * rz
+            ax, ay = fw * rx, fw * ry
             gx += ax
             gy += ay
-            gz += az
-            du, dv, dq = vel[j, 0] - vel[i, 0], vel[j, 1] - vel[i, 1], vel[j, 2] - vel[i, 2]
+            du, dv = vel[j, 0] - vel[i, 0], vel[j, 1] - vel[i, 1]
             gxx += du * ax
             gxy += dv * ax
-            gxz += dq * ax
             gyx += du * ay
             gyy += dv * ay
-            gyz += dq * ay
-            gzx += du * az
-            gzy += dv * az
-            gzz += dq * az
+            if three_d is not None:
+                az = fw * rz
+                gz += az
+                dq = vel[j, 2] - vel[i, 2]
+                gxz += dq * ax
+                gyz += dq * ay
+                gzx += du * az
+                gzy += dv * az
+                gzz += dq * az
         if gamma < SURFACE:
             continue
         sx, sy, sz = -coef * gx, -coef * gy, -coef * gz
