@@ -77,7 +77,7 @@ def cmd_validate(args) -> int:
     import importlib
 
     module = args.case.replace("-", "_")
-    case = importlib.import_module(f"examples.{module}")
+    case = importlib.import_module(f"coupling.validation.{module}")
     extra = {}
     if args.wave:
         if args.case != "wave-tank":
@@ -91,7 +91,7 @@ def cmd_validate(args) -> int:
 def cmd_study(args) -> int:
     import importlib
 
-    case = importlib.import_module(f"examples.{args.study}")
+    case = importlib.import_module(f"coupling.validation.{args.study}")
     extra = {}
     if args.cases:
         if args.study != "accuracy":
@@ -103,6 +103,12 @@ def cmd_study(args) -> int:
                              f"(cases: {', '.join(case.CASES)})")
     result = case.run(out=args.out or Path("runs") / "study" / args.study, quick=args.quick, **extra)
     return _print_result(args, result, case.describe)
+
+
+def cmd_effects(args) -> int:
+    from sph_core.effects import describe_table, markdown, table
+
+    return _print_result(args, table(), lambda r: markdown() if args.markdown else describe_table())
 
 
 def cmd_bench(args) -> int:
@@ -199,6 +205,12 @@ def parser() -> argparse.ArgumentParser:
                    "and --shares, 50 for dambreak3d)")
     b.add_argument("--json", action="store_true")
     b.set_defaults(handler=cmd_bench)
+
+    ef = sub.add_parser("effects", help="the effects a scene can name ([effects.NAME]), their parameters and "
+                        "defaults, what each needs")
+    ef.add_argument("--markdown", action="store_true", help="as the table of docs/scenes.md")
+    ef.add_argument("--json", action="store_true")
+    ef.set_defaults(handler=cmd_effects)
 
     rp = sub.add_parser("report", help="plots, bed profiles and maps, renders and a markdown summary of a run")
     rp.add_argument("run", type=Path, help="output folder of `kolk run` (holds timeseries.h5)")

@@ -8,11 +8,14 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
 
 Value = float | np.ndarray
+
+TIME_TOLERANCE = 1e-9  # relative mismatch allowed between advance's t and the component's time [-]
 
 
 class ComponentError(RuntimeError):
@@ -34,7 +37,11 @@ class Port:
 
 
 class Component(ABC):
-    """A co-simulation participant. Subclasses declare ports and step explicitly."""
+    """A co-simulation participant. Subclasses declare ports and step explicitly.
+
+    Beyond the abstract lifecycle, the master and run_cosim use only what is declared here;
+    the defaults suit a component that holds its inputs, writes no files and has no particles.
+    """
 
     name: str = "component"
 
@@ -68,12 +75,42 @@ class Component(ABC):
     def finalise(self) -> None:
         """Release resources; the component is not stepped afterwards."""
 
+    @property
+    def time(self) -> float:
+        """Current time [s]; needed by check_advance_time."""
+        raise NotImplementedError(f"{type(self).__name__} does not report its time")
+
+    @property
+    def accepts_slopes(self) -> bool:
+        """Whether set_input_slopes is implemented: the master then passes each input over a macro
+        step as a line (set_inputs at t, then the slopes) instead of holding its mean."""
+        return type(self).set_input_slopes is not Component.set_input_slopes
+
+    def set_input_slopes(self, slopes: Mapping[str, Value]) -> None:
+        """Rates of change [unit/s] of the inputs last set, for the coming step (see accepts_slopes)."""
+        raise ComponentError(f"component {self.name!r} holds its inputs over a step; it takes no slopes")
+
+    def set_output(self, folder: Path) -> None:
+        """Folder for the component's own files (e.g. SPH snapshots); by default it writes none."""
+
+    def particle_stats(self) -> dict[str, int] | None:
+        """{"particles", "steps", "removed"} of a particle solver behind the component, for the
+        run summary; None for a component without particles."""
+        return None
+
     # helpers shared by implementations
     def port(self, name: str) -> Port:
         for p in self.ports():
             if p.name == name:
                 return p
         raise ComponentError(f"component {self.name!r} has no port {name!r}")
+
+    def check_advance_time(self, t: float) -> None:
+        """Refuse advance(t, dt) unless t is the component's time, up to round-off in the caller's clock."""
+        if abs(t - self.time) > TIME_TOLERANCE * max(1.0, abs(t)):
+            raise ComponentError(
+                f"component {self.name!r}: asked to advance from t = {t!r} s but it is at {self.time!r} s"
+            )
 
     def check_input_names(self, values: Mapping[str, Value]) -> None:
         inputs = {p.name for p in self.ports() if p.direction == "in"}

@@ -6,10 +6,9 @@ other keys, and calls done() on any sub-table it opens; unknown keys of the tabl
 rejected here afterwards), base_dir the scene file's folder, against which relative paths resolve.
 
 Built-in types: ship (native sway model, seed sec. 4.1), fmu (an FMU-backed ship), paddle (wave
-paddle, seed sec. 4.2), damping (linear damping stand-in for the fluid). The SPH component is to
-be added as "sph": a "module:function" entry in _FACTORIES, or register_component_type("sph", ...).
-Each factory imports its model's package when it is called, so a scene imports only the packages
-of the types it names.
+paddle, seed sec. 4.2), damping (linear damping stand-in for the fluid) and sph (the SPH solver,
+coupling.sph_component). Each factory imports its model's package when it is called, so a scene
+imports only the packages of the types it names.
 """
 from __future__ import annotations
 
@@ -30,9 +29,9 @@ def _one_line(error: Exception) -> str:
 
 
 def make_ship(name: str, table: Table, base_dir: Path) -> Component:
-    """Native ship (ship_dynamics.ShipSway). Keys: the ShipParameters fields (defaults there),
+    """Native ship (coupling.ship_component). Keys: the ShipParameters fields (defaults there),
     thruster_power [W] and power_ramp_time [s] (linear ramp from 0 W at t = 0; 0 for constant)."""
-    from ship_dynamics.component import ShipSway
+    from coupling.ship_component import ShipSway
     from ship_dynamics.parameters import ShipParameters
     from ship_dynamics.power import RATED_POWER, linear_ramp
 
@@ -48,10 +47,11 @@ def make_ship(name: str, table: Table, base_dir: Path) -> Component:
 
 
 def make_fmu(name: str, table: Table, base_dir: Path) -> Component:
-    """FMU-backed ship (ship_dynamics.FmuShip). Keys: path (.fmu, relative to the scene file),
+    """FMU-backed ship (coupling.fmu_ship_component). Keys: path (.fmu, relative to the scene file),
     [variables] {port: FMU variable} (default: the names of kolk's exported ship FMU),
     [parameters] {FMU parameter: start value}, power_switch (Boolean input; "" for none)."""
-    from ship_dynamics.fmu_component import POWER_SWITCH, SHIP_FMU_MAPPING, FmuShip
+    from coupling.fmu_ship_component import POWER_SWITCH, SHIP_FMU_MAPPING, FmuShip
+    from ship_dynamics.errors import FmuError
 
     path = Path(table.string("path"))
     path = path if path.is_absolute() else base_dir / path
@@ -74,15 +74,15 @@ def make_fmu(name: str, table: Table, base_dir: Path) -> Component:
     switch = table.string("power_switch", POWER_SWITCH) or None
     try:
         return FmuShip(path, mapping, parameters, switch, name=name)
-    except ComponentError as e:
+    except (ComponentError, FmuError) as e:  # a misfit FMU (FmuCheckError) is a scene error too
         raise table.fail("path", str(path), _one_line(e)) from None
 
 
 def make_paddle(name: str, table: Table, base_dir: Path) -> Component:
-    """Wave paddle (waves.PaddleComponent). Keys: kind ("flap" or "piston"), [wave] (waves.spec
+    """Wave paddle (coupling.paddle_component). Keys: kind ("flap" or "piston"), [wave] (waves.spec
     keys: depth, height, period and/or wavelength, wins), pivot [x, z] [m], ramp_periods, phase
     [rad], second_order (piston only: Madsen's 2 omega correction)."""
-    from waves.component import PaddleComponent
+    from coupling.paddle_component import PaddleComponent
     from waves.paddle import DEFAULT_RAMP_PERIODS, flap_motion, piston_motion
     from waves.spec import RegularWave
 

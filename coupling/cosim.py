@@ -33,7 +33,8 @@ from coupling.component import Component
 from coupling.components import build_component
 from coupling.connections import Connection, Probe, parse_connections, parse_records
 from coupling.master import INPUT_MODES, ORDERS, Master, MasterSettings, SignalRecord
-from sph_core.output import atomic_write_json, write_h5
+from sph_core.atomic import atomic_write_json
+from sph_core.output import write_h5
 from sph_core.runlog import RunLog, peak_rss_bytes
 from sph_core.schema import SceneError, Table, read_toml
 
@@ -122,16 +123,15 @@ def write_signals(path: Path, cosim: CoSim, record: SignalRecord) -> None:
 def run_cosim(cosim: CoSim, out: str | Path | None = None, progress: bool = False) -> dict[str, np.ndarray]:
     """Run the coupled scene; return {"time": ..., label: ...}. With `out`, write <out>/timeseries.h5,
     <out>/run.log and <out>/run.json, also when the run fails part way (what was exchanged until
-    then), and give every component with a set_output(folder) method the folder <out>/<name> for
-    its own files (SPH snapshots). progress: a bar on stderr."""
+    then), and give every component the folder <out>/<name> for its own files (Component.set_output:
+    SPH snapshots). progress: a bar on stderr."""
     record = SignalRecord([*cosim.connections, *cosim.records])
     s = cosim.settings
     log = None
     if out is not None:
         log = RunLog(out, cosim.source)
         for name, component in cosim.components.items():
-            if callable(getattr(component, "set_output", None)):
-                component.set_output(Path(out) / name)
+            component.set_output(Path(out) / name)
     bar = tqdm(total=cosim.end_time - s.start_time, unit="s", disable=not progress, file=sys.stderr,
                mininterval=0.5, bar_format="{l_bar}{bar}| {n:.4g}/{total:.4g} s [{elapsed}<{remaining}]")
     t0 = time.perf_counter()
@@ -158,11 +158,11 @@ def run_cosim(cosim: CoSim, out: str | Path | None = None, progress: bool = Fals
             times = record.arrays()["time"]
             summary.update(macro_steps=int(times.size - 1), sim_time=float(times[-1]) if times.size else s.start_time,
                            wall_s=time.perf_counter() - t0, peak_rss_bytes=peak_rss_bytes(), out=str(out))
-            solvers = [c.solver for c in cosim.components.values() if hasattr(c, "solver")]
-            if solvers:  # the particle components' size and steps
-                n, steps = sum(x.particles.n for x in solvers), sum(x.steps for x in solvers)
+            stats = [x for x in (c.particle_stats() for c in cosim.components.values()) if x is not None]
+            if stats:  # the particle components' size and steps
+                n, steps = sum(x["particles"] for x in stats), sum(x["steps"] for x in stats)
                 summary.update(particles=n, steps=steps, particle_steps_per_s=n * steps / max(summary["wall_s"], 1e-9),
-                               particles_removed=sum(x.removed for x in solvers))
+                               particles_removed=sum(x["removed"] for x in stats))
             atomic_write_json(Path(out) / "run.json", summary)
             log.info("%s: %d macro steps to t = %.6g s in %.2f s, peak memory %.0f MB", summary["status"],
                      summary["macro_steps"], summary["sim_time"], summary["wall_s"], summary["peak_rss_bytes"] / 1e6)

@@ -19,8 +19,6 @@ import numpy as np
 
 from coupling.component import Component, ComponentError, Port, Value
 
-_TIME_TOLERANCE = 1e-9  # relative mismatch allowed between advance's t and the component's time [-]
-
 
 class LinearDamping(Component):
     """Force -c u on a body moving with velocity u; no state but the time and the input line."""
@@ -37,6 +35,11 @@ class LinearDamping(Component):
         self._line_start = 0.0  # time at which the input line has value self._velocity [s]
         self._velocity = np.zeros(size)  # [m/s]
         self._slope = np.zeros(size)  # [m/s^2]
+
+    @property
+    def time(self) -> float:
+        """Current time [s]."""
+        return self._time
 
     def ports(self) -> list[Port]:
         return [
@@ -69,9 +72,9 @@ class LinearDamping(Component):
             self._slope = self._vector("velocity", slopes["velocity"])
 
     def advance(self, t: float, dt: float) -> None:
-        if abs(t - self._time) > _TIME_TOLERANCE * max(1.0, abs(t)) or not dt > 0.0:
-            raise ComponentError(f"component {self.name!r}: asked to advance from t = {t!r} s by {dt!r} s "
-                                 f"but it is at {self._time!r} s")
+        if not dt > 0.0:
+            raise ComponentError(f"component {self.name!r}: bad step t = {t!r}, dt = {dt!r}")
+        self.check_advance_time(t)
         self._time = t + dt
 
     def get_outputs(self) -> dict[str, Value]:

@@ -12,9 +12,10 @@ Inputs inside a macro step (MasterSettings.inputs), per connection, from its exc
   source already advanced under Gauss-Seidel, at t and t + H; on the first step a source not yet
   advanced has one value only and is held).
 How a component receives the line:
-- one with a method set_input_slopes(dict) gets set_inputs(value at t) and then
-  set_input_slopes(slope per second) and evaluates u(t') = u(t) + slope (t' - t) itself, e.g. at
-  each of its own sub-steps (a subcycling SPH component; coupling.damping.LinearDamping);
+- one that accepts slopes (Component.accepts_slopes: it implements set_input_slopes) gets
+  set_inputs(value at t) and then set_input_slopes(slope per second) and evaluates
+  u(t') = u(t) + slope (t' - t) itself, e.g. at each of its own sub-steps (a subcycling SPH
+  component; coupling.damping.LinearDamping);
 - any other component holds its inputs over a step, so it gets the line's mean over the step
   (its value at t + H/2): the constant with the same time integral, which is what an integrating
   component such as the ship (velocity from force) needs.
@@ -110,8 +111,7 @@ class Master:
         self.settings = settings
         self._into = {name: [c for c in connections if c.target == name] for name in components}
         self._from = {name: [c for c in [*connections, *probes] if c.source == name] for name in components}
-        self._takes_slopes = {name: callable(getattr(comp, "set_input_slopes", None))
-                              for name, comp in components.items()}
+        self._takes_slopes = {name: comp.accepts_slopes for name, comp in components.items()}
 
     def _initial_exchange(self, t0: float) -> dict[str, Value]:
         """Initialise all components, then set inputs from current outputs in sequence order."""

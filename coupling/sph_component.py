@@ -46,13 +46,22 @@ class SPHComponent(Component):
                       Port(f"{g}.displacement", "m", "out", d)]
             if m.axis is not None:
                 ports += [Port(f"{g}.speed", "m/s", "in", 1), Port(f"{g}.axial_force", "N", "out", 1)]
-        ports += [Port(f"{s}.jet_velocity", "m/s", "in", 1) for s in solver.sources]
+        ports += [Port(f"{s}.jet_velocity", "m/s", "in", 1) for s in solver.jets.names]
         ports += [Port(m.name, UNITS[m.kind], "out", 1) for m in solver.scene.monitors]
         self._ports = ports
         self._monitors = Monitors(solver) if solver.scene.monitors else None
         self._writer = None
         self._next_snapshot = math.inf
         self._start, self._slopes = {}, {}
+
+    @property
+    def time(self) -> float:
+        """Current time [s]: the solver's."""
+        return self.solver.t
+
+    def particle_stats(self) -> dict[str, int]:
+        s = self.solver
+        return {"particles": s.particles.n, "steps": s.steps, "removed": s.removed}
 
     def set_output(self, folder: Path) -> None:
         self._writer = RunWriter(folder, self.solver.scene.name)
@@ -93,8 +102,7 @@ class SPHComponent(Component):
 
     def advance(self, t: float, dt: float) -> None:
         s = self.solver
-        if abs(s.t - t) > 1e-9 * max(1.0, abs(t)):
-            raise ComponentError(f"component {self.name!r}: asked to step from t = {t}, but it is at {s.t}")
+        self.check_advance_time(t)
         if self._slopes:
             def inputs_at_midpoint(solver, h):
                 tau = solver.t + 0.5 * h - t
@@ -123,7 +131,7 @@ class SPHComponent(Component):
             f = force[k, : s.dim] * self.span
             out[f"{m.group}.force"] = f
             out[f"{m.group}.moment"] = moment[k, 2:3] * self.span if s.dim == 2 else moment[k] * self.span
-            out[f"{m.group}.displacement"] = s.disp[k, : s.dim].copy()
+            out[f"{m.group}.displacement"] = s.walls.disp[k, : s.dim].copy()
             if m.axis is not None:
                 out[f"{m.group}.axial_force"] = float(np.dot(f, m.axis[: s.dim]))
         if self._monitors is not None:

@@ -1,10 +1,8 @@
-"""Errors of FMU-backed components; all are coupling.component.ComponentError."""
+"""Errors of the FMI layer (checking, describing and stepping FMUs)."""
 from __future__ import annotations
 
-from coupling.component import ComponentError
 
-
-class FmuError(ComponentError):
+class FmuError(RuntimeError):
     """An FMU cannot be used or failed; the message names the FMU file."""
 
 

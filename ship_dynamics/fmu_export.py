@@ -1,7 +1,7 @@
 """Export the ship sway model as an FMI 2.0 co-simulation FMU, built with pythonfmu.
 
 The FMU holds ship_dynamics/fmu_slave.py and, as the package `kolk_ship_model`, verbatim copies
-of the model modules below, so it steps with the same code as ship_dynamics.component.ShipSway.
+of the model modules below, so it steps with the same code as the native ship (sway.advance_sway).
 """
 from __future__ import annotations
 

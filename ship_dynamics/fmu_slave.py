@@ -2,8 +2,9 @@
 
 ship_dynamics.fmu_export builds the FMU: it bundles this file with a byte-for-byte copy of the
 model modules (parameters, brix, power, sway, units) as the package `kolk_ship_model`, so the FMU
-steps with the native component's code and needs no kolk installation. Variables: see
-ship_dynamics.fmu_export.SHIP_FMU_VARIABLES; start values come from resources/ship_fmu_start.json.
+steps with the native model's code and needs no kolk installation. Variables: the parameters
+(PARAMETER_UNITS, SCHEDULE_UNITS), INPUT_UNITS, use_power_input and OUTPUT_UNITS; start values
+come from resources/ship_fmu_start.json.
 """
 from __future__ import annotations
 

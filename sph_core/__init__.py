@@ -1,7 +1,16 @@
-"""SPH core: water and soil particles and their physics (seed paper sec. 2)."""
-from sph_core.run import run_scene
-from sph_core.scene import Scene, load_scene, scene_from_dict
-from sph_core.schema import SceneError
-from sph_core.solver import Solver
+"""SPH core: water and soil particles and their physics (seed paper sec. 2).
+
+The names below are imported on first use, so that light modules (sph_core.constants,
+sph_core.atomic, sph_core.schema) can be imported without the solver and numba."""
+_LAZY = {"run_scene": "sph_core.run", "Scene": "sph_core.scene", "load_scene": "sph_core.scene",
+         "scene_from_dict": "sph_core.scene", "SceneError": "sph_core.schema", "Solver": "sph_core.solver"}
 
 __all__ = ["Scene", "SceneError", "Solver", "load_scene", "run_scene", "scene_from_dict"]
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'sph_core' has no attribute {name!r}")

@@ -19,7 +19,8 @@ from sph_core.cases import (A, LOUVAIN_BED, LOUVAIN_EFFECTS, LOUVAIN_WATER, damb
                             louvain_dict)
 from sph_core.particles import block_positions
 from sph_core.runlog import peak_rss_bytes
-from sph_core.scene import NEEDS, WALL_LAYERS, Scene, load_scene, scene_from_dict
+from sph_core.effects import NEEDS
+from sph_core.scene import WALL_LAYERS, Scene, load_scene, scene_from_dict
 from sph_core.solver import Solver
 
 CASES = ("dambreak", "dambreak3d", "louvain", "wavetank")

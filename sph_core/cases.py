@@ -1,6 +1,8 @@
 """Scenes built in code for `kolk bench` and the validation cases, at any spacing dx."""
 from __future__ import annotations
 
+from sph_core.constants import G
+
 A = 0.05715  # Martin & Moyce column width [m]
 
 # Louvain erosional dam break (seed sec. 3.4, NOTES.md item 2; Fraccarollo & Capart 2002)
@@ -59,7 +61,7 @@ def louvain_dict(dx: float, effects=LOUVAIN_EFFECTS, end_time: float = 1.0) -> d
     return {
         "scene": {"name": "louvain", "dim": 2, "dx": dx, "end_time": end_time},
         "domain": {"min": [-4 * dx, -4 * dx], "max": [ls + 4 * dx, 3 * (hs + hw)]},
-        "sound": {"v_max": (2 * 9.81 * (hs + hw)) ** 0.5, "mach": LOUVAIN_MACH},
+        "sound": {"v_max": (2 * G * (hs + hw)) ** 0.5, "mach": LOUVAIN_MACH},
         "materials": [
             {"name": "water", "rho0": 1000.0, "viscosity": 1.0e-3},
             {"name": "sand", "rho0": LOUVAIN_RHO_S, "viscosity": 1.0e-3, "friction_angle": LOUVAIN_PHI,

@@ -49,20 +49,19 @@ def dw_dr(r, h, sigma):
 
 
 @njit(cache=True)
+def _on_array(r, h, dim, derivative):
+    sigma = normalisation(dim, h)
+    out = np.empty_like(r)
+    for k in range(r.size):
+        out.flat[k] = dw_dr(r.flat[k], h, sigma) if derivative else w(r.flat[k], h, sigma)
+    return out
+
+
 def w_array(r, h, dim):
     """W for an array of distances (for tests and interpolation outside hot loops)."""
-    sigma = normalisation(dim, h)
-    out = np.empty_like(r)
-    for k in range(r.size):
-        out.flat[k] = w(r.flat[k], h, sigma)
-    return out
+    return _on_array(np.asarray(r, dtype=np.float64), h, dim, False)
 
 
-@njit(cache=True)
 def dw_dr_array(r, h, dim):
     """dW/dr for an array of distances."""
-    sigma = normalisation(dim, h)
-    out = np.empty_like(r)
-    for k in range(r.size):
-        out.flat[k] = dw_dr(r.flat[k], h, sigma)
-    return out
+    return _on_array(np.asarray(r, dtype=np.float64), h, dim, True)

@@ -94,7 +94,7 @@ class Monitors:
         select = p.group < 0
         if mat >= 0:
             select &= p.mat == mat
-        return float(level_points(p.pos, p.mass / p.rho, select, point, s.dim, s.h, s.sigma,
+        return float(level_points(p.pos, p.mass / p.rho, select, point, s.dim, s.h, s.kernel.sigma,
                                   LEVEL_STEP * s.scene.dx, on_floor=kind != "surface")[0])
 
     def units(self) -> dict:
@@ -130,5 +130,5 @@ class Monitors:
                     pressure = s.pressure()
                 _, _, mat, point = spec
                 out[spec[0]] = shepard_value(p.pos, pressure, p.mass, p.rho, p.group, p.mat, mat,
-                                             point, s.h, s.sigma)
+                                             point, s.h, s.kernel.sigma)
         return out

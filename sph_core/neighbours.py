@@ -8,14 +8,8 @@ way. Keys are clamped to the grid, so a particle outside the domain still gets a
 (edge) cell and the distance test stays exact.
 
 The physics passes do not sweep cells: fill_pairs turns one sweep into a neighbour list
-per particle (int32 indices), which every pass of the step then reads. The
-distance test of a sweep is a branch that the processor cannot predict once particles have
-left their lattice (19 neighbours among 43 candidates in 2D, 49 among 260 in 3D): a cell
-sweep summing W took 2.85 ms on a 20k-particle dam break after 900 steps, against 1.22 ms on
-its initial lattice, the branch-free list build 1.1 ms and a pass over the lists 0.58 ms.
-Half-size cells (5 cells a row, 25 rows in 3D) test 31 instead of 43 candidates a particle
-in 2D and 162 instead of 260 in 3D (for 19 and 49 neighbours), but measured no faster:
-6.6 against 6.0 ms a step of the 20k 2D dam break, 96 against 88 ms of a 100k 3D one.
+per particle (int32 indices), which every pass of the step then reads. NeighbourLists keeps them up to date for the solver: keys, sort, lists, the optional skin
+and the reordering of the particle arrays (measurements of the variants: docs/performance.md).
 """
 import math
 from typing import NamedTuple
@@ -258,3 +252,148 @@ def fill_pairs(pos, keys, order, cell_start, nx, ny, nz, three_d, h, movable, fl
         pair_count[i] = c
         overflow += c > cap
     return overflow
+
+
+# steps between reorderings of the particle arrays by cell (for memory locality); in between,
+# the neighbour search reads the cells through the counting sort's order
+REORDER_EVERY = 10
+EMPTY = np.zeros((0, 3))
+# the state save_state keeps (order is read until the next sort)
+STATE = ("keys", "order", "cell_start", "pair_count", "pos_built")
+
+
+class NeighbourLists:
+    """Cell keys, the counting sort, the neighbour lists within h_list = (1 + skin) h, and every
+    REORDER_EVERY steps the particle arrays put in cell order. With a skin the lists are kept
+    until some particle has moved half of it since they were built (pos_built)."""
+
+    def __init__(self, lower, upper, h: float, skin: float, n: int, dim: int, walls_fluid_only: bool,
+                 source: str = "scene"):
+        from sph_core.schema import SceneError
+        self.dim = dim
+        self.three_d = True if dim == 3 else None
+        self.skin = skin * h
+        self.h_list = h + self.skin
+        self.grid = make_grid(lower, upper, self.h_list)
+        self.n_cells = self.grid.nx * self.grid.ny * self.grid.nz
+        if self.n_cells >= 2 ** 31 or n >= 2 ** 31:  # keys and order are int32
+            raise SceneError(f"{source}: domain: {self.n_cells} cells of {self.grid.cell:.3g} m and "
+                             f"{n} particles; at most 2^31 - 1 each (shrink [domain] or raise dx)")
+        self.walls_fluid_only = walls_fluid_only  # a wall's list holds only fluid
+        self.keys = np.zeros(n, np.int32)  # int32 saves 8 bytes a particle
+        self.order = np.zeros(n, np.int32)
+        self.cell_start = np.zeros(self.n_cells + 1, np.int64)
+        self.pair_start = np.zeros(n + 1, np.int64)
+        self.pair_count = np.zeros(n, np.int32)
+        self.pairs = np.zeros(0, np.int32)
+        self.pos_built = EMPTY
+        self.last_reorder = 0
+        self.fluid_before = None  # movable particles before each sorted slot (fluid_prefix)
+        self.spread = np.zeros(0, np.int32)  # the pair passes' loop order (spread_order)
+        self.scratch: dict = {}  # spare gather buffers, by (dtype, shape)
+
+    def update(self, particles, steps: int, fields) -> None:
+        """After the particles moved: keys, sort and lists, unless the skin still covers them;
+        every REORDER_EVERY steps the particle arrays and `fields` put in cell order."""
+        p, g = particles, self.grid
+        if self.skin > 0.0:
+            if self.pos_built.shape[0] == p.n and max_displacement(p.pos, self.pos_built) <= 0.5 * self.skin:
+                return
+            due = steps - self.last_reorder >= REORDER_EVERY  # rebuilds are steps apart
+        else:
+            due = steps % REORDER_EVERY == 0
+        cell_keys(p.pos, g.origin, g.cell, g.nx, g.ny, g.nz, self.keys)
+        counting_sort(self.keys, self.n_cells, self.order, self.cell_start)
+        if due and not np.array_equal(self.order, np.arange(p.n)):
+            self.reorder(particles, fields)
+            self.order[:] = np.arange(p.n)  # the arrays are in cell order now
+            self.last_reorder = steps
+        self.find_pairs(particles)
+
+    def find_pairs(self, particles, pos=None) -> None:
+        """Lists at the current positions (or at `pos`: the ones a restored run was using): one
+        sweep into lists sized by the last counts plus PAIR_SLACK, a second one only where a
+        list overflowed (then sized by the counts just found)."""
+        p, g = particles, self.grid
+        if self.skin > 0.0 and pos is None:
+            if self.pos_built.shape != p.pos.shape:
+                self.pos_built = np.empty_like(p.pos)
+            self.pos_built[:] = p.pos  # into the same buffer at every rebuild
+        pos = p.pos if pos is None else pos
+        if self.spread.size != p.n:  # the first search, or particles were removed
+            self.pair_start = np.zeros(p.n + 1, np.int64)
+            self.spread = np.zeros(p.n, np.int32)
+            spread_order(p.n, self.spread)
+            self.fluid_before = np.zeros(p.n + 1, np.int32) if self.walls_fluid_only else None
+        if self.pair_count.size != p.n:
+            self.pair_count = np.zeros(p.n, np.int32)
+        if self.fluid_before is not None:
+            fluid_prefix(self.order, p.movable, self.fluid_before)
+        sweep = (pos, self.keys, self.order, self.cell_start, g.nx, g.ny, g.nz, self.three_d, self.h_list,
+                 p.movable, self.fluid_before, self.spread)
+        while True:
+            pair_offsets(self.pair_count, PAIR_SLACK[self.dim], self.pair_start)
+            if self.pairs.size < self.pair_start[-1]:
+                self.pairs = None  # the sweep rewrites every list: free the old ones first
+                self.pairs = np.zeros(int(1.02 * self.pair_start[-1]), np.int32)
+            if fill_pairs(*sweep, self.pair_start, self.pairs, self.pair_count) == 0:
+                return
+
+    def reorder(self, particles, fields) -> None:
+        """Every per-particle array in the counting sort's order. Each is gathered into a buffer
+        of its shape and dtype and the old array becomes the next buffer; the fields that are
+        dead at the sort (effects.SORT_BUFFERS) serve as buffers, so the sort needs extra memory
+        only for the integer and boolean arrays."""
+        from sph_core.effects import SORT_BUFFERS
+        from sph_core.particles import STATE as PARTICLE_STATE
+        from sph_core.physics.declare import CARRIED
+        p = particles
+        spec = lambda a: (a.dtype.str, a.shape)  # noqa: E731
+        pool: dict = {}
+        for name in SORT_BUFFERS:
+            a = fields.arrays[name]
+            pool.setdefault(spec(a), []).append(a)
+        for key, a in self.scratch.items():
+            pool.setdefault(key, []).append(a)
+        gathered = [(p, name) for name in PARTICLE_STATE] + [(self, "keys")]
+        gathered += [(fields, name) for name in fields.names(CARRIED)] + [(self, "pair_count")]
+        for owner, name in gathered:
+            a = fields.arrays[name] if owner is fields else getattr(owner, name)
+            if a.shape[0] != p.n:
+                continue
+            bufs = pool.setdefault(spec(a), [])
+            buf = bufs.pop() if bufs else np.empty_like(a)
+            gather_rows(a, self.order, buf)
+            if owner is fields:
+                fields.set(name, buf)
+            else:
+                setattr(owner, name, buf)
+            bufs.append(a)
+        for name in SORT_BUFFERS:
+            fields.set(name, pool[spec(fields.arrays[name])].pop())
+        self.scratch = {key: bufs[0] for key, bufs in pool.items() if bufs}
+
+    def lists(self):
+        """The neighbour lists as the pair passes take them (interactions.PairLists)."""
+        from sph_core.interactions import PairLists
+        return PairLists(self.pair_start, self.pair_count, self.pairs, self.spread)
+
+    def keep(self, keep: np.ndarray) -> None:
+        """After particles were removed: the per-particle arrays of the rest."""
+        self.keys = self.keys[keep]
+        self.pair_count = self.pair_count[keep]
+        self.order = np.zeros(self.keys.size, np.int32)  # the next sort's
+        self.scratch.clear()
+
+    def state(self) -> dict:
+        return {name: getattr(self, name).copy() for name in STATE}
+
+    def restore(self, state: dict, particles, steps: int) -> None:
+        """The lists the saved run had (built at its pos_built when it had a skin)."""
+        self.pos_built = EMPTY  # checkpoints from before the skin lack it: lists built afresh below
+        for name in STATE:
+            if name in state:
+                setattr(self, name, state[name].copy())
+        self.last_reorder = state.get("last_reorder", steps)
+        restored = self.skin > 0.0 and self.pos_built.shape[0] == particles.n
+        self.find_pairs(particles, self.pos_built if restored else None)

@@ -4,27 +4,14 @@ leaves a half-written file and never loses what it had written."""
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
 import h5py
 import numpy as np
 
-
-def atomic_path_write(path: Path, write) -> None:
-    """Call write(tmp_path), then rename tmp_path onto path."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")  # the suffix kept for writers that read it
-    write(tmp)
-    os.replace(tmp, path)
-
-
-def atomic_write_text(path: Path, text: str) -> None:
-    atomic_path_write(path, lambda p: p.write_text(text))
-
-
-def atomic_write_json(path: Path, obj) -> None:
-    atomic_write_text(path, json.dumps(obj, indent=2, default=float) + "\n")
+# the atomic writers live in sph_core.atomic (shared with sph_core.vtk); imported here for the
+# importers that still name this module
+from sph_core.atomic import atomic_path_write, atomic_write_json, atomic_write_text  # noqa: F401
 
 
 def write_h5(path: Path, datasets: dict, attrs: dict) -> None:
@@ -65,15 +52,15 @@ class RunWriter:
         scene's level probes (bed, scour, surface monitors: kind, material, point), for reports."""
         p, d = solver.particles, solver.dim
         order = np.argsort(p.ids)
-        mu = solver.mu_eff[order] if solver.mu_eff.size else np.zeros(p.n)
+        mu = solver.fields.mu_eff[order] if solver.fields.mu_eff.size else np.zeros(p.n)
         data = {
             "position": p.pos[order, :d], "velocity": p.vel[order, :d], "density": p.rho[order],
             "mass": p.mass[order],
             "pressure": solver.pressure()[order], "material": p.mat[order],
             "wall_group": p.group[order], "viscosity": mu, "phase": solver.phase()[order],
         }
-        if solver.conc.size:
-            data["concentration"] = solver.conc[order]
+        if solver.fields.conc.size:
+            data["concentration"] = solver.fields.conc[order]
         attrs = {"time": solver.t, "step": solver.steps, "dx": solver.scene.dx, "dim": d,
                  "scene": self.scene_name,
                  "materials": json.dumps([m.name for m in solver.scene.materials]),

@@ -98,6 +98,40 @@ def init_hydrostatic(p: Particles, eos: Tait, level: float, g: float, dim: int, 
     p.mass[:] = p.rho * dx ** dim
 
 
+def layered_hydrostatic(p: Particles, eos: Tait, level: float, g: float, dim: int, dx: float) -> None:
+    """Hydrostatic densities of fluid particles under `level` when layers of different
+    rho0 are stacked (water over soil): p_i = |g| integral of rho0 from z_i up to the level
+    along the particle's column (columns: horizontal offsets from the leftmost particle,
+    rounded to dx), each particle holding rho0 of its material over its dx; eq. 10
+    inverted as in init_hydrostatic, which this equals for one material."""
+    fluid = np.flatnonzero(p.group < 0)
+    z = p.pos[fluid, dim - 1]
+    xh = p.pos[fluid, : dim - 1]
+    col = np.round((xh - xh.min(axis=0)) / dx).astype(np.int64)
+    key = col[:, 0] if dim == 2 else col[:, 0] * (1 << 31) + col[:, 1]
+    order = np.lexsort((-z, key))  # by column, top first
+    k, zs = key[order], z[order]
+    rho0 = eos.rho0[p.mat[fluid]][order]
+    new_col = np.r_[True, k[1:] != k[:-1]]
+    above = np.cumsum(rho0 * dx) - rho0 * dx  # sum of the particles above, within a column
+    start = np.maximum.accumulate(np.where(new_col, np.arange(k.size), 0))
+    above -= above[start]
+    top_gap = np.maximum(level - (zs[start] + 0.5 * dx), 0.0) * rho0[start]
+    pres = abs(g) * (above + 0.5 * dx * rho0 + top_gap)
+    pres[zs > level] = 0.0
+    idx = fluid[order]
+    mat = p.mat[idx]
+    p.rho[idx] = eos.rho0[mat] * (pres / eos.p0[mat] + 1.0) ** (1.0 / eos.gamma)
+    p.mass[idx] = p.rho[idx] * dx ** dim
+
+
+def hydrostatic_start(p: Particles, eos: Tait, scene, gz: float) -> None:
+    """The scene's [initial] hydrostatic_level: one material's densities, or stacked layers'."""
+    init_hydrostatic(p, eos, scene.hydrostatic_level, gz, scene.dim, scene.dx)
+    if np.unique(eos.rho0[p.mat[p.group < 0]]).size > 1:  # e.g. water and soil
+        layered_hydrostatic(p, eos, scene.hydrostatic_level, gz, scene.dim, scene.dx)
+
+
 def _check_overlap(scene: Scene, pos: np.ndarray, blk: np.ndarray) -> None:
     """Fluid particles closer than half a spacing to a wall particle overlap the wall."""
     is_wall = np.array([b.wall is not None for b in scene.blocks])[blk]

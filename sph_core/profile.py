@@ -8,11 +8,13 @@ from contextlib import contextmanager
 import numpy as np
 from numba import njit, prange
 
+import sph_core.neighbours as neighbours_module
 import sph_core.solver as solver_module
+import sph_core.walls as walls_module
 from sph_core.kernel import w
 from sph_core.neighbours import n_rows, row_range, separation
 
-# the passes solver.py calls, by the name it imports them under, with what they do
+# the passes the solver calls, by the name its modules call them under, with what they do
 PHASES = {
     "cell_keys": "neighbour search: cell keys",
     "counting_sort": "neighbour search: counting sort",
@@ -20,6 +22,9 @@ PHASES = {
     "fill_pairs": "neighbour lists (cell sweep)",
     "pair_offsets": "neighbour lists: offsets",
     "no_slip_pass": "wall no-slip velocities (pairs)",
+    "correction_pass": "kernel gradient correction (pairs)",
+    "stress_gradient_pass": "wall stress gradient (pairs)",
+    "shift_pass": "particle shifting (pairs)",
     "rates_pass": "continuity, XSPH, strain rate (pairs)",
     "wall_strain_pass": "wall strain rate (pairs)",
     "stress_pass": "pressure and stress (per particle)",
@@ -63,7 +68,8 @@ def candidate_count(keys, cell_start, nx, ny, nz):
 def timed_passes(totals: dict):
     """Within the block, every pass in PHASES that solver.py calls adds its wall time to
     totals[name] (seconds) and its call count to totals[name + '#']."""
-    originals = {name: getattr(solver_module, name) for name in PHASES if hasattr(solver_module, name)}
+    modules = (solver_module, neighbours_module, walls_module)
+    originals = {(m, name): getattr(m, name) for m in modules for name in PHASES if hasattr(m, name)}
 
     def wrap(name, fn):
         def timed(*args, **kwargs):
@@ -75,12 +81,12 @@ def timed_passes(totals: dict):
         return timed
 
     try:
-        for name, fn in originals.items():
-            setattr(solver_module, name, wrap(name, fn))
+        for (m, name), fn in originals.items():
+            setattr(m, name, wrap(name, fn))
         yield totals
     finally:
-        for name, fn in originals.items():
-            setattr(solver_module, name, fn)
+        for (m, name), fn in originals.items():
+            setattr(m, name, fn)
 
 
 def profile_steps(solver, steps: int) -> dict:
@@ -92,15 +98,16 @@ def profile_steps(solver, steps: int) -> dict:
         for _ in range(steps):
             solver.step()
     wall = time.perf_counter() - t0
-    p, g = solver.particles, solver.grid
+    p, nb = solver.particles, solver.neighbours
+    g = nb.grid
     out = np.empty(p.n)
-    args = (p.pos, *solver.pair_lists(), solver.three_d, solver.h, solver.sigma, out)
+    args = (p.pos, *solver.pair_lists(), solver.kernel.three_d, solver.h, solver.kernel.sigma, out)
     kernel_sum_pass(*args)
     t1 = time.perf_counter()
     for _ in range(steps):
         kernel_sum_pass(*args)
     floor = (time.perf_counter() - t1) / steps
-    candidates = float(candidate_count(solver.keys, solver.cell_start, g.nx, g.ny, g.nz) / p.n)
+    candidates = float(candidate_count(solver.neighbours.keys, solver.neighbours.cell_start, g.nx, g.ny, g.nz) / p.n)
     rows = [{"pass": name, "what": PHASES[name], "calls_per_step": totals[name + "#"] / steps,
              "ms_per_step": 1e3 * totals[name] / steps, "share": totals[name] / wall}
             for name in PHASES if name in totals]
@@ -111,8 +118,8 @@ def profile_steps(solver, steps: int) -> dict:
     step_ms = 1e3 * wall / steps
     return {"particles": p.n, "steps": steps, "step_ms": step_ms, "passes": rows,
             "kernel_sum_ms": 1e3 * floor, "kernel_sum_passes_per_step": step_ms / (1e3 * floor),
-            "neighbours_mean": float(solver.pair_count[p.movable].mean()) + 1.0,
-            "list_entries_mean": float(solver.pair_count.mean()), "candidates_mean": candidates}
+            "neighbours_mean": float(solver.neighbours.pair_count[p.movable].mean()) + 1.0,
+            "list_entries_mean": float(solver.neighbours.pair_count.mean()), "candidates_mean": candidates}
 
 
 def describe_profile(r: dict) -> str:

@@ -7,9 +7,10 @@ from pathlib import Path
 
 from tqdm import tqdm
 
+from sph_core.atomic import atomic_write_json
 from sph_core.checkpoint import read_checkpoint, write_checkpoint
 from sph_core.monitors import Monitors
-from sph_core.output import RunWriter, atomic_write_json
+from sph_core.output import RunWriter
 from sph_core.runlog import RunLog, peak_rss_bytes
 from sph_core.scene import Scene
 from sph_core.schema import SceneError

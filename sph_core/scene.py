@@ -4,9 +4,8 @@ Tables: [scene] (name, dim, dx, end_time, support, skin), [domain] (min, max), [
 [initial] (hydrostatic_level), [boundary] (walls, repulsion, wall_stress), [[materials]], [[blocks]],
 [[walls]], [[sources]],
 [effects.*], [output], [[monitors]]. Blocks: box, tank, polygon (2D, vertices), annulus,
-hdf5; monitors: extent, pressure, surface, bed, scour (sph_core.monitors); effects: gravity,
-viscosity, xsph, turbulence, soil, suspension, density_diffusion, damping (a wave-absorbing
-zone), gradient_correction, shifting. A material with a friction_angle [deg] (and optionally
+hdf5; monitors: extent, pressure, surface, bed, scour (sph_core.monitors); effects: those of
+sph_core.effects.TABLE. A material with a friction_angle [deg] (and optionally
 cohesion [Pa], max_viscosity [Pa s]) is a soil material: eq. 14 sets its viscosity when
 [effects.soil] is on. Loading rejects unknown keys, wrong types and impossible
 values with a one-line SceneError naming the file, the key and the value.
@@ -20,17 +19,10 @@ from typing import Any
 
 import numpy as np
 
+from sph_core.effects import parse_effects
 from sph_core.kernel import SUPPORT_PER_DX
-from sph_core.physics.body_force.gravity import G
-from sph_core.physics.damping.zone import RATE as DAMPING_RATE
-from sph_core.physics.density_diffusion.fourtakas import DELTA as DIFFUSION_DELTA
 from sph_core.physics.eos.tait import MACH
-from sph_core.physics.gradient_correction.bonet_lok import FADE as CORRECTION_FADE, FULL as CORRECTION_FULL
-from sph_core.physics.shifting.fickian import COEFFICIENT as SHIFT_COEFFICIENT
 from sph_core.physics.soil.mohr_coulomb import COHESION, MU_MAX
-from sph_core.physics.suspension.chezy import CF, LOWER, UPPER
-from sph_core.physics.turbulence.smagorinsky import CS
-from sph_core.physics.xsph.monaghan import EPS as XSPH_EPS
 from sph_core.schema import SceneError, Table, is_numbers, read_toml
 
 BLOCK_KINDS = ("box", "tank", "polygon", "annulus", "hdf5")
@@ -151,77 +143,6 @@ class Scene:
 
 def load_scene(path: str | Path) -> Scene:
     return scene_from_dict(read_toml(path), str(path))
-
-
-def _effects(t: Table | None, dim: int) -> dict:
-    """The effects a scene enables; an absent table means the effect is off."""
-    out: dict[str, dict] = {}
-    if t is None:
-        return out
-    parsers = {
-        "gravity": lambda e: {"g": e.vector("g", dim, [0.0] * (dim - 1) + [-G])},
-        "viscosity": lambda e: {"law": e.string("law", "newtonian", choices=("newtonian",))},
-        "xsph": lambda e: {"eps": e.number("eps", XSPH_EPS, min=0.0)},
-        "turbulence": lambda e: {"model": e.string("model", "smagorinsky", choices=("smagorinsky",)),
-                                 "cs": e.number("cs", CS, min=0.0)},
-        "soil": lambda e: {"model": e.string("model", "mohr-coulomb", choices=("mohr-coulomb",))},
-        "suspension": _suspension,
-        "damping": lambda e: _damping(e, dim),
-        "density_diffusion": lambda e: {"delta": e.number("delta", DIFFUSION_DELTA, min=0.0)},
-        "gradient_correction": _gradient_correction,
-        "shifting": lambda e: {"coefficient": e.number("coefficient", SHIFT_COEFFICIENT, positive=True)},
-    }
-    for name in list(t.data):
-        if name not in parsers:
-            raise t.fail(name, t.data[name], f"unknown effect (known: {', '.join(sorted(parsers))})")
-        e = t.table(name)
-        out[name] = parsers[name](e)
-        e.done()
-    t.done()
-    return out
-
-
-def _suspension(e: Table) -> dict:
-    out = {"model": e.string("model", "chezy", choices=("chezy",)),
-           "cf": e.number("cf", CF, min=0.0),
-           "lower": e.number("lower", LOWER, positive=True),
-           "upper": e.number("upper", UPPER, positive=True)}
-    if not out["lower"] < out["upper"] < 1.0:
-        raise e.fail("upper", out["upper"], f"need lower = {out['lower']} < upper < 1")
-    return out
-
-
-def _gradient_correction(e: Table) -> dict:
-    out = {"fade": e.number("fade", CORRECTION_FADE, min=0.0), "full": e.number("full", CORRECTION_FULL)}
-    if not out["fade"] < out["full"] <= 1.5:
-        raise e.fail("full", out["full"], f"need fade = {out['fade']} < full <= 1.5 (kernel sums)")
-    return out
-
-
-def _damping(e: Table, dim: int) -> dict:
-    start, end = e.vector("start", dim), e.vector("end", dim)
-    if start == end:
-        raise e.fail("end", list(end), "must differ from start (the zone has a length)")
-    return {"start": _pad(start, dim), "end": _pad(end, dim), "rate": e.number("rate", DAMPING_RATE, min=0.0)}
-
-
-# effect -> effects it needs: the soil laws set the viscosity of the viscous stress
-NEEDS = {"turbulence": ("viscosity",), "soil": ("viscosity",), "suspension": ("viscosity", "soil")}
-
-
-def _check_effects(effects: dict, materials: list, source: str) -> None:
-    """Effects that need others, and soil laws that need soil materials."""
-    for name, needs in NEEDS.items():
-        for other in needs:
-            if name in effects and other not in effects:
-                raise SceneError(f"{source}: effects.{name}: needs [effects.{other}] as well")
-    soil = [m.name for m in materials if m.is_soil]
-    if "soil" in effects and not soil:
-        raise SceneError(f"{source}: effects.soil: no soil material (give a [[materials]] "
-                         "table a friction_angle)")
-    if "suspension" in effects and (len(soil) != 1 or len(soil) == len(materials)):
-        raise SceneError(f"{source}: effects.suspension: needs exactly one soil material and a "
-                         f"liquid one (soil materials: {soil})")
 
 
 def _material(m: Table) -> Material:
@@ -451,8 +372,7 @@ def scene_from_dict(data: dict, source: str = "<scene>") -> Scene:
         level = ini.number("hydrostatic_level")
         ini.done()
 
-    effects = _effects(root.table("effects", None), dim)
-    _check_effects(effects, materials, source)
+    effects = parse_effects(root.table("effects", None), dim, materials, source)
     if wall_stress != "mean" and "viscosity" not in effects:
         raise SceneError(f"{source}: boundary.wall_stress = {wall_stress!r}: needs [effects.viscosity] "
                          "(the stress it extrapolates)")

@@ -7,6 +7,7 @@ it on across one spacing: the velocity jump at a sharp face turns into density n
 up to 10 % next to it (docs/stability.md)."""
 import math
 
+import numpy as np
 from numba import njit, prange
 
 
@@ -47,3 +48,29 @@ def impose_jets(pos, vel, acc, group, lower, upper, velocity, edge):
                     vel[i, c] += wgt * (velocity[k, c] - vel[i, c])
                     acc[i, c] *= 1.0 - wgt
             break
+
+
+class Jets:
+    """The scene's momentum-source regions, their speeds set from outside between steps."""
+
+    def __init__(self, scene, groups: list[str]):
+        src = scene.sources
+        self.names = [x.name for x in src]
+        self.lower0 = np.array([x.lower for x in src], dtype=np.float64).reshape(-1, 3)
+        self.upper0 = np.array([x.upper for x in src], dtype=np.float64).reshape(-1, 3)
+        self.direction = np.array([x.direction for x in src], dtype=np.float64).reshape(-1, 3)
+        self.speed = np.array([x.speed for x in src], dtype=np.float64)
+        self.edge = np.array([x.edge * scene.dx for x in src], dtype=np.float64)
+        self.group = [None if x.group is None else groups.index(x.group) for x in src]
+
+    def set_speed(self, name: str, speed: float) -> None:
+        """Jet speed [m/s] along the source's direction, held until set again."""
+        if name not in self.names:
+            raise KeyError(f"no source {name!r} (sources: {self.names})")
+        self.speed[self.names.index(name)] = float(speed)
+
+    def impose(self, p, acc, disp) -> None:
+        """The jets on the fluid (regions following their wall group's displacement disp)."""
+        shift = np.array([disp[g] if g is not None else np.zeros(3) for g in self.group])
+        impose_jets(p.pos, p.vel, acc, p.group, self.lower0 + shift, self.upper0 + shift,
+                    self.direction * self.speed[:, None], self.edge)

@@ -8,7 +8,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
-from sph_core.output import atomic_path_write, atomic_write_text
+from sph_core.atomic import atomic_path_write, atomic_write_text
 
 PVD_NAME = "particles.pvd"  # in the folder that holds snapshots/
 

@@ -15,13 +15,15 @@ Two wall models ([boundary] walls in a scene):
 - "generalised" (default; Adami, Hu & Adams 2012): wall pressure extrapolated from
   the fluid with the hydrostatic and centripetal correction, no-slip velocities
   mirrored about the wall's rigid motion for the strain rate, and wall particles
-  carrying the fluid's strain (interactions.wall_pressure_pass, no_slip_pass,
-  wall_strain_pass).
+  carrying the fluid's strain (physics/walls/generalised.py).
+WallGroups holds the groups' motions, poses and forces for the solver.
 """
 import math
 
 import numpy as np
 from numba import njit, prange
+
+from sph_core.scene import WallMotion
 
 
 @njit(cache=True)
@@ -92,3 +94,97 @@ def group_force(acc, mass, group, n_groups, pos, pivot0, disp, force, moment):
         moment[g, 0] += dy * fz - dz * fy
         moment[g, 1] += dz * fx - dx * fz
         moment[g, 2] += dx * fy - dy * fx
+
+
+def motion_at(m: WallMotion, t: float):
+    """(translation velocity, angular velocity) of a prescribed motion at time t."""
+    if m.kind == "table":
+        v = [np.interp(t, m.times, [x[c] for x in m.velocities]) for c in range(3)]
+        o = [np.interp(t, m.times, [x[c] for x in m.omegas]) for c in range(3)]
+        return np.array(v), np.array(o)
+    return np.array(m.velocity), np.array(m.omega)
+
+
+# the state save_state keeps
+STATE = ("disp", "rot", "group_velocity", "group_omega", "moving")
+
+
+class WallGroups:
+    """The scene's wall groups: prescribed or external motions, poses (pivot displacement and
+    rotation) integrated over each step, and the forces the fluid exerts on them."""
+
+    def __init__(self, scene, names: list[str]):
+        self.names = names
+        self.dim = scene.dim
+        g = len(names)
+        self.motions = {m.group: m for m in scene.walls}
+        fixed = lambda n: self.motions.get(n, WallMotion(n, "fixed"))  # noqa: E731
+        self.moving = np.array([fixed(n).kind != "fixed" for n in names], dtype=np.bool_)
+        self.pivot0 = np.array([fixed(n).pivot for n in names], dtype=np.float64).reshape(g, 3)
+        self.disp = np.zeros((g, 3))
+        self.rot = np.tile(np.eye(3), (g, 1, 1))
+        self.group_velocity = np.zeros((g, 3))
+        self.group_omega = np.zeros((g, 3))
+        for k, name in enumerate(names):
+            m = self.motions.get(name)
+            if m is not None and m.kind in ("constant", "table"):
+                self.group_velocity[k], self.group_omega[k] = motion_at(m, 0.0)
+
+    def index(self, name: str) -> int:
+        if name not in self.names:
+            raise KeyError(f"no wall group {name!r} (groups: {self.names})")
+        return self.names.index(name)
+
+    def pivot(self) -> np.ndarray:
+        return self.pivot0 + self.disp
+
+    def motion(self):
+        """The groups' rigid motion as the wall passes take it."""
+        from sph_core.physics.walls.generalised import GroupMotion
+        return GroupMotion(self.group_velocity, self.group_omega, self.pivot0 + self.disp)
+
+    def set_motion(self, name: str, velocity=None, omega=None) -> None:
+        """Velocity of the group's pivot [m/s] and angular velocity [rad/s] (a number about z
+        in 2D), held until set again."""
+        k = self.index(name)
+        self.moving[k] = True
+        if velocity is not None:
+            self.group_velocity[k, : self.dim] = velocity
+        if omega is not None:
+            if self.dim == 2:
+                self.group_omega[k] = (0.0, 0.0, float(np.atleast_1d(omega)[0]))
+            else:
+                self.group_omega[k] = omega
+
+    def set_velocities(self, t: float) -> None:
+        """Prescribed motions at time t; external ones keep what was set."""
+        for k, name in enumerate(self.names):
+            m = self.motions.get(name)
+            if self.moving[k] and m is not None and m.kind in ("constant", "table"):
+                self.group_velocity[k], self.group_omega[k] = motion_at(m, t)
+
+    def move(self, dt: float) -> None:
+        """Advance every moving group's pose by dt with its current velocities."""
+        for k in np.flatnonzero(self.moving):
+            self.disp[k] += self.group_velocity[k] * dt
+            rotation_increment(np.ascontiguousarray(self.group_omega[k]), dt, self.rot[k])
+
+    def place(self, p) -> None:
+        """Positions and velocities of the moving groups' particles from their poses."""
+        place_walls(p.pos, p.vel, p.ref, p.group, self.moving, self.pivot0,
+                    self.disp, self.rot, self.group_velocity, self.group_omega)
+
+    def forces(self, acc, p):
+        """(force, moment) per group, (groups, 3) each (exact for groups with needs_acc)."""
+        f = np.zeros((len(self.names), 3))
+        m = np.zeros((len(self.names), 3))
+        group_force(acc, p.mass, p.group, len(self.names), p.pos, self.pivot0, self.disp, f, m)
+        return f, m
+
+    def state(self) -> dict:
+        return {name: getattr(self, name).copy() for name in STATE}
+
+    def restore(self, state: dict) -> None:
+        for name in STATE:
+            if name in state:
+                setattr(self, name, state[name].copy())

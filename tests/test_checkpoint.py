@@ -9,7 +9,7 @@ import numba
 import numpy as np
 import pytest
 
-from examples import granular_collapse
+from coupling.validation import granular_collapse
 from sph_core.cases import dambreak_dict, louvain_dict
 from sph_core.checkpoint import read_checkpoint, write_checkpoint
 from sph_core.output import read_timeseries
@@ -46,7 +46,7 @@ def test_a_restored_water_and_soil_run_goes_on_bit_for_bit_on_one_thread(tmp_pat
     assert b.t == a.t and b.steps == a.steps
     for name in ("pos", "vel", "rho"):
         assert np.array_equal(getattr(a.particles, name), getattr(b.particles, name)), name
-    assert np.array_equal(a.mu_eff, b.mu_eff) and np.array_equal(a.conc, b.conc)
+    assert np.array_equal(a.fields.mu_eff, b.fields.mu_eff) and np.array_equal(a.fields.conc, b.fields.conc)
 
 
 def test_a_checkpoint_of_another_scene_is_refused(tmp_path):
@@ -117,7 +117,7 @@ def test_a_state_without_list_positions_gets_lists_built_at_its_own_positions(tm
     del state["pos_built"], state["last_reorder"]
     b = Solver(scene_from_dict(d, "louvain"))
     b.restore_state(state)
-    assert np.array_equal(b.pos_built, b.particles.pos)
+    assert np.array_equal(b.neighbours.pos_built, b.particles.pos)
 
 
 def test_a_run_whose_state_turns_non_finite_stops_and_keeps_what_it_wrote(tmp_path):

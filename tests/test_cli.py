@@ -87,11 +87,11 @@ def test_disabled_effects_allocate_nothing():
     d = _tiny()
     d["effects"] = {"gravity": {}}
     s = Solver(scene_from_dict(d, "tiny"))
-    assert s.visc is None and s.xsph is None and s.diffusion is None and s.damping is None
-    assert s.strain.size == 0 and s.tau_rho2.size == 0 and s.mu_eff.size == 0 and s.xsph_dv.size == 0
-    assert s.corr.size == 0 and s.kgc is None
+    assert s.fx.viscosity is None and s.fx.xsph is None and s.fx.density_diffusion is None and s.fx.damping is None
+    assert s.fields.strain.size == 0 and s.fields.tau_rho2.size == 0 and s.fields.mu_eff.size == 0 and s.fields.xsph_dv.size == 0
+    assert s.fields.corr.size == 0 and s.fx.gradient_correction is None
     on = Solver(scene_from_dict(_tiny(), "tiny"))
-    assert on.strain.shape == (on.particles.n, 6)
+    assert on.fields.strain.shape == (on.particles.n, 6)
 
 
 def _tiny():

@@ -31,7 +31,7 @@ def test_piston_moves_with_the_held_ship_velocity(coupled):
     v = series["ship.velocity->sph.piston.speed"]
     # Gauss-Seidel: the ship advances first, the piston then holds its new velocity
     expected = np.sum(v[1:]) * 0.01
-    assert sph.solver.disp[sph.solver.group_index("piston"), 0] == pytest.approx(expected, rel=1e-12)
+    assert sph.solver.walls.disp[sph.solver.group_index("piston"), 0] == pytest.approx(expected, rel=1e-12)
     assert expected > 0.01
 
 
@@ -65,11 +65,11 @@ def test_extrapolated_inputs_follow_their_slope_inside_the_macro_step():
     s = sph.solver
     assert s.steps > 5  # sub-steps inside the macro step
     # midpoint rule on a linear velocity: the displacement a H^2 / 2 exactly
-    assert s.disp[s.group_index("piston"), 0] == pytest.approx(0.5 * a * H * H, rel=1e-12)
+    assert s.walls.disp[s.group_index("piston"), 0] == pytest.approx(0.5 * a * H * H, rel=1e-12)
     # held inputs: a new set_inputs drops the slopes
     sph.set_inputs({"piston.speed": 0.0})
     sph.advance(H, H)
-    assert s.disp[s.group_index("piston"), 0] == pytest.approx(0.5 * a * H * H, rel=1e-12)
+    assert s.walls.disp[s.group_index("piston"), 0] == pytest.approx(0.5 * a * H * H, rel=1e-12)
 
 
 def test_a_non_finite_position_stops_the_component_even_with_a_finite_velocity():

@@ -36,10 +36,10 @@ def test_tunnel_water_takes_the_ship_jet_velocity(unberthing):
     p = solver.particles
     v_jet = series["ship.jet_velocity->fluid.tunnel.jet_velocity"]
     assert 0.0 < v_jet[-1] < 8.9  # ramping up to the rated v_T = 8.84 m/s (eq. 18)
-    k = solver.sources.index("tunnel")
-    shift = solver.disp[solver.group_index("hull")]
-    band = 0.5 * solver.source_edge[k]  # the jet's full weight begins half its edge band inside the faces
-    lo, hi = solver.source_lower0[k] + shift + band, solver.source_upper0[k] + shift - band
+    k = solver.jets.names.index("tunnel")
+    shift = solver.walls.disp[solver.group_index("hull")]
+    band = 0.5 * solver.jets.edge[k]  # the jet's full weight begins half its edge band inside the faces
+    lo, hi = solver.jets.lower0[k] + shift + band, solver.jets.upper0[k] + shift - band
     assert band > 0.0
     core = (p.group < 0) & np.all((p.pos[:, :2] >= lo[:2]) & (p.pos[:, :2] <= hi[:2]), axis=1)
     assert core.sum() > 100
@@ -53,9 +53,9 @@ def test_hull_sways_with_the_ship(unberthing):
     solver = cosim.components["fluid"].solver
     v = series["ship.velocity->fluid.hull.speed"]
     # Gauss-Seidel, inputs held: the hull moves with each step's new ship velocity
-    assert solver.disp[solver.group_index("hull"), 0] == pytest.approx(np.sum(v[1:]) * 0.1, rel=1e-9)
+    assert solver.walls.disp[solver.group_index("hull"), 0] == pytest.approx(np.sum(v[1:]) * 0.1, rel=1e-9)
     # the ship accelerates, so the held end-of-step velocities are an upper sum of its own sway
-    assert 0.0 < series["ship.displacement"][-1] < solver.disp[solver.group_index("hull"), 0]
+    assert 0.0 < series["ship.displacement"][-1] < solver.walls.disp[solver.group_index("hull"), 0]
 
 
 def test_scour_snapshots_and_report(unberthing, capsys):

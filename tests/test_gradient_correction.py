@@ -27,7 +27,7 @@ def perturbed_box(dim, n_side, effects, seed=0):
     rng = np.random.default_rng(seed)
     p = s.particles
     p.pos[:, :dim] += rng.uniform(-0.25 * DX, 0.25 * DX, (p.n, dim))
-    s._sort()
+    s.sort()
     p = s.particles
     p.vel[:, :dim] = rng.normal(0.0, 1.0, (p.n, dim))
     p.rho[:] = RHO0 * (1.0 + rng.uniform(-0.01, 0.01, p.n))
@@ -48,7 +48,7 @@ def gradients(s, f, corrected):
         dw = (dw_dr_array(d, s.h, dim) / d)[:, None] * r
         g = ((p.mass[j] / p.rho[j] * (f[j] - f[i]))[:, None] * dw).sum(axis=0)
         if corrected:
-            c = s.corr[i]
+            c = s.fields.corr[i]
             L = np.array([[c[0], c[3], c[4]], [c[3], c[1], c[5]], [c[4], c[5], c[2]]])[:dim, :dim]
             g = L @ g
         out[i] = g
@@ -70,8 +70,8 @@ def test_corrected_gradient_is_exact_for_a_linear_field(dim, n_side):
 def test_corrected_pressure_force_conserves_momentum(dim, n_side):
     s = perturbed_box(dim, n_side, {"viscosity": {}, "gradient_correction": {}})
     p = s.particles
-    assert np.abs(s.corr - [1, 1, 1, 0, 0, 0]).max() > 0.05  # the correction acts
-    ma = p.mass[:, None] * s.acc
+    assert np.abs(s.fields.corr - [1, 1, 1, 0, 0, 0]).max() > 0.05  # the correction acts
+    ma = p.mass[:, None] * s.fields.acc
     assert np.max(np.abs(ma.sum(axis=0))) < 1e-12 * np.abs(ma).sum()
 
 
@@ -111,7 +111,7 @@ def standing_wave(correction, dx=0.2, length=4.8, depth=3.0, amplitude=0.15, per
     for i in range(periods * 20 + 1):
         s.advance_to(i * period / 20)
         p = s.particles
-        lv = level_points(p.pos, p.mass / p.rho, p.group < 0, xs, 2, s.h, s.sigma, 0.1 * dx)
+        lv = level_points(p.pos, p.mass / p.rho, p.group < 0, xs, 2, s.h, s.kernel.sigma, 0.1 * dx)
         eta.append(np.linalg.lstsq(basis, lv - depth, rcond=None)[0][1])
         ts.append(s.t)
     ts, eta = np.array(ts), np.array(eta)

@@ -1,4 +1,4 @@
-"""The 3D sand column case (examples/sand_column.py): its read-outs on synthetic deposits,
+"""The 3D sand column case (coupling/validation/sand_column.py): its read-outs on synthetic deposits,
 and a coarse run of the collapse through the whole case."""
 import json
 import math
@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from examples import sand_column
-from examples.granular_collapse import flank_angle
+from coupling.validation import sand_column
+from coupling.validation.granular_collapse import flank_angle
 from tests.test_validation_coarse import needs_reference
 
 

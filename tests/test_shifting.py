@@ -42,17 +42,16 @@ def jittered(seed):
     p = s.particles
     f = p.movable
     p.pos[f, :2] += np.random.default_rng(seed).uniform(-0.2 * DX, 0.2 * DX, (int(f.sum()), 2))
-    s._sort()
+    s.sort()
     return s
 
 
 def shift_once(s, dt):
     p = s.particles
-    s._sort()
-    shift_pass(p.pos, p.vel, p.mass, p.rho, p.movable, *s.pair_lists(), s.three_d, s.h, s.sigma, s.shifting,
-               dt, s.acc, s.shift_dv)
-    apply_shift(p.pos, p.vel, s.acc, s.shift_dv, p.movable)
-    return s.acc[p.movable, :2].copy()
+    s.sort()
+    shift_pass(s.arrays(), p.vel, s.pair_lists(), s.kernel, s.fx.shifting, dt, s.fields.acc, s.fields.shift_dv)
+    apply_shift(p.pos, p.vel, s.fields.acc, s.fields.shift_dv, p.movable)
+    return s.fields.acc[p.movable, :2].copy()
 
 
 def test_shifting_evens_out_a_disordered_block_and_keeps_off_the_walls():
@@ -80,14 +79,14 @@ def test_free_surface_particles_are_not_shifted():
     p = s.particles
     x = p.pos[:, 0]
     top = p.movable & (p.pos[:, 1] > 9 * DX) & (x > s.h) & (x < 10 * DX - s.h)  # clear of the side walls
-    assert top.sum() >= 4 and not s.acc[top].any()
+    assert top.sum() >= 4 and not s.fields.acc[top].any()
     assert np.abs(shift).max() > 0.0  # the fluid below is shifted
     assert SURFACE < 1.0
 
 
 def test_shifting_is_off_unless_named_and_its_coefficient_must_be_positive():
     off = Solver(scene_from_dict(scene({}), "shift.toml"))
-    assert off.shifting is None and off.shift_dv.size == 0  # nothing computed, nothing allocated
+    assert off.fx.shifting is None and off.fields.shift_dv.size == 0  # nothing computed, nothing allocated
     with pytest.raises(SceneError) as err:
         scene_from_dict(scene({"shifting": {"coefficient": 0.0}}), "shift.toml")
     assert "shift.toml" in str(err.value) and "effects.shifting.coefficient" in str(err.value)
@@ -103,7 +102,7 @@ def test_a_shifted_particle_takes_the_velocity_of_the_flow_where_it_lands():
     p = s.particles
     x = p.pos[:, 0]
     inner = p.movable & (x > s.h) & (x < 10 * DX - s.h) & (p.pos[:, 1] > s.h) & (p.pos[:, 1] < 7 * DX)
-    moved = np.hypot(s.acc[inner, 0], s.acc[inner, 1])
+    moved = np.hypot(s.fields.acc[inner, 0], s.fields.acc[inner, 1])
     assert moved.mean() > 0.01 * DX
     miss = np.hypot(*(p.vel[inner, :2] - rigid(p.pos[inner, :2])).T)
     # without the velocity it takes along, the miss would be omega |dr|

@@ -13,9 +13,9 @@ from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
 import ship_dynamics
+from coupling.fmu_ship_component import FmuShip
+from coupling.ship_component import ShipSway
 from ship_dynamics import cli
-from ship_dynamics.component import ShipSway
-from ship_dynamics.fmu_component import FmuShip
 from ship_dynamics.fmu_export import BUNDLE_PACKAGE, MODEL_MODULES, export_ship_fmu
 from ship_dynamics.parameters import ShipParameters
 from ship_dynamics.power import linear_ramp, power_table

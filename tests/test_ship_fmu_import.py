@@ -10,8 +10,8 @@ from pathlib import Path
 import pytest
 
 from coupling.component import ComponentError
+from coupling.fmu_ship_component import FmuShip
 from ship_dynamics.errors import FmuCheckError, FmuError, FmuStepError
-from ship_dynamics.fmu_component import FmuShip
 from ship_dynamics.fmu_export import export_ship_fmu
 
 # A different ship model: linear drag, M du/dt = T - k u + F, other variable names.

@@ -8,8 +8,8 @@ from pathlib import Path
 import pytest
 
 from coupling.component import ComponentError
+from coupling.ship_component import ShipSway
 from ship_dynamics.brix import jet_velocity, thrust
-from ship_dynamics.component import ShipSway
 from ship_dynamics.parameters import ShipParameters
 from ship_dynamics.power import constant_power, linear_ramp, power_table
 from ship_dynamics.sway import sway_acceleration, terminal_velocity, thruster_thrust, time_constant

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from examples import granular_collapse
+from coupling.validation import granular_collapse
 from sph_core.scene import scene_from_dict
 from sph_core.solver import Solver
 

@@ -107,10 +107,10 @@ def test_bad_suspension_parameters(params):
 
 def test_disabled_soil_effects_allocate_nothing_and_leave_mu_newtonian():
     s = stirred(("viscosity",))
-    assert s.turb is None and s.soil is None and s.susp is None
-    assert s.conc.size == 0
+    assert s.fx.turbulence is None and s.fx.soil is None and s.fx.suspension is None
+    assert s.fields.conc.size == 0
     mu = np.array([1e-3, 0.0])[s.particles.mat]  # the materials' own mu
-    assert np.array_equal(s.mu_eff, mu)
+    assert np.array_equal(s.fields.mu_eff, mu)
     # phases then come from the material
     assert np.array_equal(s.phase(), np.where(s.particles.mat == 1, 2, 0))
 
@@ -120,27 +120,27 @@ def test_disabled_soil_effects_allocate_nothing_and_leave_mu_newtonian():
 def test_smagorinsky_adds_rho_cs2h2_sstar_to_mu():
     s = stirred(("viscosity", "turbulence"))
     p = s.particles
-    mu_t = p.rho * (0.1 * s.h) ** 2 * s_star(s.strain)
+    mu_t = p.rho * (0.1 * s.h) ** 2 * s_star(s.fields.strain)
     mu = np.array([1e-3, 0.0])[p.mat]
     assert np.max(mu_t) > 10 * 1e-3  # turbulence matters here
-    np.testing.assert_allclose(s.mu_eff, mu + mu_t, rtol=1e-12)
+    np.testing.assert_allclose(s.fields.mu_eff, mu + mu_t, rtol=1e-12)
 
 
 def test_soil_particles_follow_mohr_coulomb_water_stays_newtonian():
     s = stirred(("viscosity", "soil"))
     p = s.particles
     sand = p.mat == 1
-    assert (s.p[sand] < 0).any() and (s.p[sand] > 0).any()
-    ss = s_star(s.strain)
-    tau_y = 50.0 + np.maximum(s.p, 0.0) * 0.5
+    assert (s.fields.p[sand] < 0).any() and (s.fields.p[sand] > 0).any()
+    ss = s_star(s.fields.strain)
+    tau_y = 50.0 + np.maximum(s.fields.p, 0.0) * 0.5
     expect = np.where(sand, np.minimum(tau_y / ss, 2000.0), 1e-3)
-    np.testing.assert_allclose(s.mu_eff, expect, rtol=1e-12)
-    assert np.all(s.mu_eff[sand] < 2000.0)  # stirred: well below the cap
+    np.testing.assert_allclose(s.fields.mu_eff, expect, rtol=1e-12)
+    assert np.all(s.fields.mu_eff[sand] < 2000.0)  # stirred: well below the cap
     # at rest (S* = 0) the soil takes the cap and the viscous limit of eq. 17 sees it
     p.vel[:] = 0.0
     p.rho[:] = s.eos.rho0[p.mat]
     evaluate(s)
-    assert np.all(s.mu_eff[sand] == 2000.0)
+    assert np.all(s.fields.mu_eff[sand] == 2000.0)
     dt_visc = 0.2 * RHO_S * s.h ** 2 / 2000.0
     assert s.stable_dt() == pytest.approx(min(dt_visc, 0.2 * s.h / s.eos.c), rel=1e-12)
     assert dt_visc < 0.2 * s.h / s.eos.c
@@ -158,26 +158,26 @@ def test_concentration_is_the_shepard_soil_fraction():
         j = np.array(tree.query_ball_point(x[i], s.h * (1 - 1e-12)))
         wv = vol[j] * w_array(np.linalg.norm(x[j] - x[i], axis=1), s.h, 2)
         expect[i] = (wv * soil[j]).sum() / wv.sum()
-    np.testing.assert_allclose(s.conc, expect, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(s.fields.conc, expect, rtol=1e-12, atol=1e-14)
     z = x[:, 1]
     a2 = 6 * DX
-    assert np.all(s.conc[z < a2 - DX - s.h] == 1.0) and np.all(s.conc[z > a2 + DX + s.h] == 0.0)
+    assert np.all(s.fields.conc[z < a2 - DX - s.h] == 1.0) and np.all(s.fields.conc[z > a2 + DX + s.h] == 0.0)
     assert set(np.unique(s.phase())) == {0, 1, 2}
 
 
 def test_suspension_blends_water_chezy_and_soil():
     s = stirred(("viscosity", "turbulence", "soil", "suspension"), mix=True)
     p = s.particles
-    ss = s_star(s.strain)
+    ss = s_star(s.fields.strain)
     mu_t = p.rho * (0.1 * s.h) ** 2 * ss
     mu_l = 1e-3 + mu_t
-    mu_s = np.minimum((50.0 + np.maximum(s.p, 0.0) * 0.5) / ss, 2000.0) + mu_t
+    mu_s = np.minimum((50.0 + np.maximum(s.fields.p, 0.0) * 0.5) / ss, 2000.0) + mu_t
     v2 = (p.vel ** 2).sum(1)
     mu_c = np.minimum(RHO_S * 0.01 * v2 / ss, 2000.0) + mu_t
-    c = s.conc
+    c = s.fields.conc
     expect = np.where(c <= 0.3, mu_l + (mu_c - mu_l) * c / 0.3,
                       np.where(c < 0.6, mu_c, mu_c + (mu_s - mu_c) * (c - 0.6) / 0.4))
-    np.testing.assert_allclose(s.mu_eff, expect, rtol=1e-11)
+    np.testing.assert_allclose(s.fields.mu_eff, expect, rtol=1e-11)
     assert ((c > 0.3) & (c < 0.6)).any()
 
 

@@ -10,14 +10,14 @@ from tests.test_sph_solver import tank
 
 def diffusion_rate(solver, record):
     """The diffusive part of drho/dt at the solver's state with `record` (None: without)."""
-    keep = solver.diffusion
-    solver.diffusion = None
+    keep = solver.fx
+    solver.fx = keep._replace(density_diffusion=None)
     solver._rates()
-    plain = solver.drho.copy()
-    solver.diffusion = record
+    plain = solver.fields.drho.copy()
+    solver.fx = keep._replace(density_diffusion=record)
     solver._rates()
-    with_it = solver.drho.copy()
-    solver.diffusion = keep
+    with_it = solver.fields.drho.copy()
+    solver.fx = keep
     return with_it - plain
 
 
@@ -32,7 +32,7 @@ def test_hydrostatic_densities_do_not_diffuse(still):
     p = s.particles
     z = p.pos[:, 1]
     interior = (p.group < 0) & (z > 0.1) & (z < 0.3) & (p.pos[:, 0] > 0.1) & (p.pos[:, 0] < 0.9)
-    corrected = diffusion_rate(s, s.diffusion)
+    corrected = diffusion_rate(s, s.fx.density_diffusion)
     uncorrected = diffusion_rate(s, density_diffusion_for(0.1, s.h, s.eos, None))
     # without the correction the hydrostatic gradient itself diffuses at the kernel's edges;
     # inside the fluid the Laplacian of a linear profile vanishes either way, so compare at the
@@ -54,7 +54,7 @@ def test_diffusion_conserves_volume_weighted_density_and_smooths_a_bump(still):
     p.rho[fluid] *= 1.0 + 1e-3 * rng.standard_normal(fluid.sum())
     bump = np.flatnonzero(fluid)[len(np.flatnonzero(fluid)) // 2]
     p.rho[bump] *= 1.01
-    d = diffusion_rate(s, s.diffusion)
+    d = diffusion_rate(s, s.fx.density_diffusion)
     v = p.mass / p.rho
     # antisymmetric pair terms: sum_i V_i D_i vanishes to round-off
     assert abs(np.sum(v * d)) < 1e-10 * np.sum(v * np.abs(d))

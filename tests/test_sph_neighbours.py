@@ -298,21 +298,21 @@ def test_lists_with_a_skin_hold_every_pair_within_h_until_they_are_built_again()
     d = dambreak_dict(0.005, {"gravity": {}, "viscosity": {}, "xsph": {}})
     d["scene"]["skin"] = 0.2
     s = Solver(scene_from_dict(d, "skin"))
-    seen = {"builds": 0, "steps": 0, "built": s.pos_built.copy()}
+    seen = {"builds": 0, "steps": 0, "built": s.neighbours.pos_built.copy()}
 
     def check(s):
         seen["steps"] += 1
-        seen["builds"] += not np.array_equal(s.pos_built, seen["built"])  # rebuilt: new positions
-        seen["built"] = s.pos_built.copy()
+        seen["builds"] += not np.array_equal(s.neighbours.pos_built, seen["built"])  # rebuilt: new positions
+        seen["built"] = s.neighbours.pos_built.copy()
         if seen["steps"] % 10:
             return
         p = s.particles
         pairs = cKDTree(p.pos).query_pairs(s.h * (1 - 1e-9), output_type="ndarray")
         pairs = np.concatenate([pairs, pairs[:, ::-1]])
         pairs = pairs[p.movable[pairs[:, 0]] | p.movable[pairs[:, 1]]]  # (a wall lists only the fluid)
-        owner = np.repeat(np.arange(p.n), s.pair_count)
-        slots = np.concatenate([np.arange(a, a + c) for a, c in zip(s.pair_start[:-1], s.pair_count)])
-        listed = owner.astype(np.int64) * p.n + s.pairs[slots]
+        owner = np.repeat(np.arange(p.n), s.neighbours.pair_count)
+        slots = np.concatenate([np.arange(a, a + c) for a, c in zip(s.neighbours.pair_start[:-1], s.neighbours.pair_count)])
+        listed = owner.astype(np.int64) * p.n + s.neighbours.pairs[slots]
         assert np.isin(pairs[:, 0].astype(np.int64) * p.n + pairs[:, 1], listed).all()
 
     s.advance_to(0.2, on_step=check)

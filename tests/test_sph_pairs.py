@@ -49,7 +49,7 @@ def perturbed(dim, n_side, seed, viscosity=1e-3, rho_spread=0.01, v_scale=1.0):
     rng = np.random.default_rng(seed)
     p = s.particles
     p.pos[:, :dim] += rng.uniform(-0.25 * DX, 0.25 * DX, (p.n, dim))
-    s._sort()  # positions changed: re-key and re-sort before any pass
+    s.sort()  # positions changed: re-key and re-sort before any pass
     p = s.particles
     p.vel[:, :dim] = rng.normal(0.0, v_scale, (p.n, dim))
     p.rho[:] = RHO0 * (1.0 + rng.uniform(-rho_spread, rho_spread, p.n))
@@ -76,16 +76,16 @@ def eps_norm2(strain):
 def test_total_momentum_is_conserved_to_round_off(dim, n_side, seed):
     s = perturbed(dim, n_side, seed)
     p = s.particles
-    assert s.gravity is None and s.groups == [] and np.all(p.needs_acc)
-    ma = p.mass[:, None] * s.acc
+    assert s.fx.gravity is None and s.groups == [] and np.all(p.needs_acc)
+    ma = p.mass[:, None] * s.fields.acc
     scale = np.abs(ma).sum()
     assert scale > 0.0
     assert np.max(np.abs(ma.sum(axis=0))) < 1e-12 * scale
     # viscosity alone (p = 0 at rho = rho0) conserves momentum too
     p.rho[:] = RHO0
     evaluate(s)
-    assert np.max(np.abs(s.p)) == 0.0
-    ma = p.mass[:, None] * s.acc
+    assert np.max(np.abs(s.fields.p)) == 0.0
+    ma = p.mass[:, None] * s.fields.acc
     assert np.abs(ma).sum() > 0.0
     assert np.max(np.abs(ma.sum(axis=0))) < 1e-12 * np.abs(ma).sum()
 
@@ -97,9 +97,9 @@ def test_pair_power_balances_internal_energy_and_viscous_dissipation(dim, n_side
     same pair gradient. A wrong sign or factor in eq. 2, 3 or 7 breaks it at O(1)."""
     s = perturbed(dim, n_side, seed=3, viscosity=0.5)
     p = s.particles
-    kinetic = np.sum(p.mass * np.einsum("ia,ia->i", p.vel, s.acc))
-    internal = np.sum(p.mass * s.p / p.rho**2 * s.drho)
-    dissipation = 0.5 * np.sum(p.mass / p.rho * s.mu_eff * eps_norm2(s.strain))
+    kinetic = np.sum(p.mass * np.einsum("ia,ia->i", p.vel, s.fields.acc))
+    internal = np.sum(p.mass * s.fields.p / p.rho**2 * s.fields.drho)
+    dissipation = 0.5 * np.sum(p.mass / p.rho * s.fields.mu_eff * eps_norm2(s.fields.strain))
     assert dissipation > 0.0
     terms = np.array([kinetic, internal, dissipation])
     assert np.all(np.abs(terms) > 1e-3 * np.abs(terms).max())  # all three matter here
@@ -110,9 +110,9 @@ def test_pair_power_balances_internal_energy_and_viscous_dissipation(dim, n_side
 def test_viscous_power_is_minus_the_dissipation(dim, n_side):
     s = perturbed(dim, n_side, seed=4, viscosity=0.5, rho_spread=0.0)
     p = s.particles
-    assert np.max(np.abs(s.p)) == 0.0
-    kinetic = np.sum(p.mass * np.einsum("ia,ia->i", p.vel, s.acc))
-    dissipation = 0.5 * np.sum(p.mass / p.rho * s.mu_eff * eps_norm2(s.strain))
+    assert np.max(np.abs(s.fields.p)) == 0.0
+    kinetic = np.sum(p.mass * np.einsum("ia,ia->i", p.vel, s.fields.acc))
+    dissipation = 0.5 * np.sum(p.mass / p.rho * s.fields.mu_eff * eps_norm2(s.fields.strain))
     assert kinetic < 0.0
     assert abs(kinetic + dissipation) < 1e-11 * dissipation
 
@@ -122,7 +122,7 @@ def test_xsph_conserves_momentum_at_uniform_density(dim, n_side):
     """sum_i m_i (m_j / rho_j) W_ij (v_j - v_i) is antisymmetric when rho is uniform."""
     s = perturbed(dim, n_side, seed=5, rho_spread=0.0)
     p = s.particles
-    mdv = p.mass[:, None] * s.xsph_dv
+    mdv = p.mass[:, None] * s.fields.xsph_dv
     assert np.abs(mdv).sum() > 0.0
     assert np.max(np.abs(mdv.sum(axis=0))) < 1e-12 * np.abs(mdv).sum()
 
@@ -145,10 +145,10 @@ def test_rigid_rotation_has_zero_strain_rate_and_density_rate(dim, n_side, omega
     inner = interior(s, n_side, s.h)
     assert inner.sum() >= (4 if dim == 3 else 16)
     w = np.linalg.norm(omega)
-    assert np.max(np.abs(s.strain[inner])) < 1e-10 * w
-    assert np.max(np.abs(s.drho[inner])) < 1e-10 * RHO0 * w
+    assert np.max(np.abs(s.fields.strain[inner])) < 1e-10 * w
+    assert np.max(np.abs(s.fields.drho[inner])) < 1e-10 * RHO0 * w
     # the check is not vacuous: near the free surface the truncated kernel shows strain
-    assert np.max(np.abs(s.strain[~inner])) > 1e-3 * w
+    assert np.max(np.abs(s.fields.strain[~inner])) > 1e-3 * w
 
 
 def test_simple_shear_strain_rate_is_twice_the_conventional_one():
@@ -162,10 +162,10 @@ def test_simple_shear_strain_rate_is_twice_the_conventional_one():
     p.vel[:, 0] = gamma * p.pos[:, 1]
     evaluate(s)
     inner = interior(s, n_side, s.h)
-    e = s.strain[inner]
+    e = s.fields.strain[inner]
     assert np.allclose(e[:, 3], gamma, rtol=0.03)
     assert np.max(np.abs(e[:, [0, 1, 2, 4, 5]])) < 1e-10 * gamma
-    assert np.max(np.abs(s.drho[inner])) < 1e-10 * RHO0 * gamma
+    assert np.max(np.abs(s.fields.drho[inner])) < 1e-10 * RHO0 * gamma
 
 
 @pytest.mark.parametrize("dim, n_side", [(2, 16), (3, 10)])
@@ -181,8 +181,8 @@ def test_uniform_expansion_lowers_density_and_strain_is_the_3d_deviator(dim, n_s
     p.vel[:] = alpha * (p.pos - centre)
     evaluate(s)
     inner = interior(s, n_side, s.h)
-    assert np.allclose(s.drho[inner], -dim * alpha * RHO0, rtol=0.03)
-    e = s.strain[inner]
+    assert np.allclose(s.fields.drho[inner], -dim * alpha * RHO0, rtol=0.03)
+    e = s.fields.strain[inner]
     assert np.max(np.abs(e[:, 3:])) < 1e-10 * alpha
     if dim == 3:
         assert np.max(np.abs(e)) < 1e-10 * alpha
@@ -199,22 +199,22 @@ def test_uniform_velocity_gives_exactly_zero_rates(dim, n_side):
     p.vel[:] = 0.0
     p.vel[:, :dim] = np.array([0.3, -1.7, 0.9][:dim])
     evaluate(s)
-    assert np.all(s.drho == 0.0)
-    assert np.all(s.strain == 0.0)
-    assert np.all(s.xsph_dv == 0.0)
-    assert np.all(s.tau_rho2 == 0.0)
+    assert np.all(s.fields.drho == 0.0)
+    assert np.all(s.fields.strain == 0.0)
+    assert np.all(s.fields.xsph_dv == 0.0)
+    assert np.all(s.fields.tau_rho2 == 0.0)
 
 
 @pytest.mark.parametrize("dim, n_side", [(2, 20), (3, 9)])
 def test_adding_a_uniform_velocity_changes_no_rate(dim, n_side):
     """Galilean invariance: the passes see only v_ij."""
     s = perturbed(dim, n_side, seed=7, viscosity=0.5)
-    before = [a.copy() for a in (s.drho, s.strain, s.xsph_dv, s.acc)]
+    before = [a.copy() for a in (s.fields.drho, s.fields.strain, s.fields.xsph_dv, s.fields.acc)]
     u = np.zeros(3)
     u[:dim] = [5.0, -3.0, 2.0][:dim]
     s.particles.vel[:] += u
     evaluate(s)
-    for a, b in zip(before, (s.drho, s.strain, s.xsph_dv, s.acc)):
+    for a, b in zip(before, (s.fields.drho, s.fields.strain, s.fields.xsph_dv, s.fields.acc)):
         assert np.max(np.abs(b - a)) < 1e-11 * np.abs(a).max()
 
 
@@ -230,17 +230,17 @@ def test_xsph_moves_a_particle_towards_its_neighbours_velocity():
     u = np.array([0.4, -0.2, 0.0])
     p.vel[i] = u
     evaluate(s)
-    eps = s.xsph.eps
+    eps = s.fx.xsph.eps
     assert eps == 0.1
     # sum over j != i of (m_j / rho_j) W_ij = lattice sum of W dx^2 less the self term
     lattice_sum = np.sum(w_array(np.linalg.norm(p.pos - p.pos[i], axis=1), s.h, 2)) * DX**2
     assert lattice_sum == pytest.approx(1.0, abs=0.01)
-    expected = -eps * u * (lattice_sum - s.sigma * DX**2)
-    assert np.allclose(s.xsph_dv[i], expected, rtol=1e-12, atol=0.0)
+    expected = -eps * u * (lattice_sum - s.kernel.sigma * DX**2)
+    assert np.allclose(s.fields.xsph_dv[i], expected, rtol=1e-12, atol=0.0)
     # the neighbours are pulled along with it
     r = np.linalg.norm(p.pos - p.pos[i], axis=1)
     near = (r > 0) & (r < 0.5 * s.h)
-    assert np.all(s.xsph_dv[near] @ u > 0.0)
+    assert np.all(s.fields.xsph_dv[near] @ u > 0.0)
 
 
 # --- against a direct evaluation of the equations ------------------------------------------
@@ -257,7 +257,7 @@ def direct(s: Solver):
     w_ij = np.where(pair, w_array(safe, h, dim), 0.0)
     v_ij = v[:, None, :] - v[None, :, :]
     drho = np.einsum("j,ija,ija->i", m, v_ij, dw_ij)  # eq. 2
-    xsph = s.xsph.eps * np.einsum("j,ij,ija->ia", m / rho, w_ij, -v_ij)  # eq. 13, Monaghan
+    xsph = s.fx.xsph.eps * np.einsum("j,ij,ija->ia", m / rho, w_ij, -v_ij)  # eq. 13, Monaghan
     grad = np.einsum("j,ijb,ija->iab", m, -v_ij, dw_ij) / rho[:, None, None]  # G^ab / rho
     eps = grad + grad.transpose(0, 2, 1)
     eps -= (2.0 / 3.0) * np.einsum("iaa->i", grad)[:, None, None] * np.eye(3)  # eq. 7
@@ -276,6 +276,6 @@ def direct(s: Solver):
 def test_passes_equal_direct_evaluation_of_the_equations(dim, n_side):
     s = perturbed(dim, n_side, seed=8, viscosity=0.5)
     drho, xsph, strain, acc = direct(s)
-    for got, want in ((s.drho, drho), (s.xsph_dv, xsph), (s.strain, strain), (s.acc, acc)):
+    for got, want in ((s.fields.drho, drho), (s.fields.xsph_dv, xsph), (s.fields.strain, strain), (s.fields.acc, acc)):
         assert got.shape == want.shape
         assert np.max(np.abs(got - want)) < 1e-10 * np.max(np.abs(want))

@@ -139,7 +139,7 @@ def test_particles_leaving_the_domain_are_taken_out():
     s.advance_to(0.02)
     assert s.removed == 1 and s.particles.n == n - 1
     assert flung not in s.particles.ids
-    assert s.acc.shape[0] == s.p.shape[0] == s.keys.shape[0] == n - 1
+    assert s.fields.acc.shape[0] == s.fields.p.shape[0] == s.neighbours.keys.shape[0] == n - 1
     assert np.all(np.isfinite(s.particles.vel))
     # a retried step starts from the full set again and takes the same one out
     s.restore_state(saved)
@@ -157,21 +157,21 @@ def test_neighbour_lists_follow_the_particles_between_reorderings():
     s = Solver(scene_from_dict(column, "t"))
     for _ in range(403):  # 403 % REORDER_EVERY != 0: the last sort left the arrays as they were
         s.step()
-    assert not np.array_equal(s.order, np.arange(s.particles.n))
+    assert not np.array_equal(s.neighbours.order, np.arange(s.particles.n))
     pos, movable = s.particles.pos, s.particles.movable
     assert s.walls_from_fluid
     for i in range(0, s.particles.n, 7):
         r2 = np.sum((pos - pos[i]) ** 2, axis=1)
         near = (r2 < s.h * s.h) if movable[i] else (r2 < s.h * s.h) & movable
         want = set(np.flatnonzero(near).tolist()) - {i}
-        got = s.pairs[s.pair_start[i]:s.pair_start[i] + s.pair_count[i]]
+        got = s.neighbours.pairs[s.neighbours.pair_start[i]:s.neighbours.pair_start[i] + s.neighbours.pair_count[i]]
         assert set(got.tolist()) == want and got.size == len(want)
 
 
 def test_reordering_particles_by_cell_changes_nothing_but_round_off(monkeypatch):
     """Putting the arrays in cell order every step or every REORDER_EVERY steps sums the same
     pairs in another order: the same flow to round-off."""
-    import sph_core.solver as solver_module
+    import sph_core.neighbours as solver_module
 
     runs = []
     for every in (1, solver_module.REORDER_EVERY):
@@ -197,7 +197,7 @@ def test_restore_between_reorderings_replays_bit_for_bit():
     s = Solver(scene_from_dict(column, "t"))
     for _ in range(403):
         s.step()
-    assert not np.array_equal(s.order, np.arange(s.particles.n))
+    assert not np.array_equal(s.neighbours.order, np.arange(s.particles.n))
     saved = s.save_state()
     for _ in range(15):  # across a reordering (step 410)
         s.step()

@@ -167,7 +167,7 @@ def test_stability_soil_at_the_seed_max_viscosity():
         watch(s)
     watch.check()
     fl = s.particles.group < 0
-    assert s.mu_eff[fl].max() == pytest.approx(12_000.0)  # capped, and the cap sets dt
+    assert s.fields.mu_eff[fl].max() == pytest.approx(12_000.0)  # capped, and the cap sets dt
     assert watch.dt_min == pytest.approx(CFL * s.h ** 2 * s.particles.rho[fl].min() / 12_000.0, rel=0.05)
     pe = float((s.particles.mass[fl] * G).sum()) * 0.1  # the column's potential energy
     assert watch.v_max < 0.01 * math.sqrt(G * 0.2) and max(watch.ke) < 1e-5 * pe
@@ -183,7 +183,7 @@ def test_stability_soil_at_exactly_zero_strain_rate():
         watch(s)
     watch.check()
     p = s.particles
-    assert np.all(s.mu_eff == 12_000.0)
+    assert np.all(s.fields.mu_eff == 12_000.0)
     assert np.array_equal(p.vel[:, 0], np.full(p.n, 0.5)) and np.all(p.vel[:, 1] == 0.0)
 
 
@@ -403,7 +403,7 @@ def test_stability_coupled_step_with_a_ship_velocity_jump():
 def test_stability_safeguards_each_matter(tmp_path):
     """`kolk study stability`: without density diffusion still water and the dam break blow up;
     without the wall safety net the dam break's water sits a spacing deep in the wall."""
-    from examples import stability
+    from coupling.validation import stability
 
     r = stability.run(out=tmp_path)["cases"]
     assert r["tank at rest, density diffusion"]["status"] == "stable"

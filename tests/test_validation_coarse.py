@@ -4,8 +4,8 @@ with tolerances that still catch a wrong implementation."""
 import numpy as np
 import pytest
 
-from examples import couette, dambreak, hydrostatic
-from examples._common import reference_dir
+from coupling.validation import couette, dambreak, hydrostatic
+from coupling.validation.common import reference_dir
 
 try:
     reference_dir()
@@ -57,7 +57,7 @@ def test_couette_sheared_case_follows_the_analytic_profile(tmp_path):
 
 
 def test_louvain_surges_below_ritter_and_erodes_the_bed(tmp_path):
-    from examples import louvain
+    from coupling.validation import louvain
 
     r = louvain.run(dx=0.02, out=tmp_path, progress=False, end_time=0.25)
     for name in ("with_suspension", "without_suspension"):

@@ -12,7 +12,7 @@ Facts checked:
 import numpy as np
 import pytest
 
-from examples import couette
+from coupling.validation import couette
 from sph_core.scene import scene_from_dict
 from sph_core.schema import SceneError
 from sph_core.solver import Solver
@@ -38,7 +38,7 @@ def box_in_tank(dim, seed=0, wall_stress="extrapolated"):
     rng = np.random.default_rng(seed)
     f = p.movable
     p.pos[f, :dim] += rng.uniform(-0.2 * DX, 0.2 * DX, (int(f.sum()), dim))
-    s._sort()
+    s.sort()
     return s
 
 
@@ -52,19 +52,18 @@ def test_stress_gradient_next_to_a_wall_is_exact_for_a_linear_field(dim):
     if dim == 2:
         slope[:, 2] = 0.0
     tau = 50.0 + p.pos @ slope.T  # (n, 6), linear in x
-    s.tau_rho2[:] = tau / (p.rho ** 2)[:, None]
-    stress_gradient_pass(p.pos, p.mass, p.rho, p.movable, *s.pair_lists(), s.three_d, s.h, s.sigma,
-                         s.tau_rho2, s.stress_grad)
+    s.fields.tau_rho2[:] = tau / (p.rho ** 2)[:, None]
+    stress_gradient_pass(s.arrays(), s.pair_lists(), s.kernel, s.fields.bundle())
     start, count, pairs, _ = s.pair_lists()
     near = np.array([p.movable[i] and not p.movable[pairs[start[i]:start[i] + count[i]]].all()
                      for i in range(p.n)])
-    got = s.stress_grad[near].reshape(-1, 6, 3)
+    got = s.fields.stress_grad[near].reshape(-1, 6, 3)
     used = np.abs(got).sum(axis=(1, 2)) > 0
     assert used.mean() > 0.8  # the gradient is skipped only where the fluid is too thin
     comps = [0, 1, 2, 3] if dim == 2 else list(range(6))
     exact = np.broadcast_to(slope, got.shape)[:, comps, :dim]
     np.testing.assert_allclose(got[used][:, comps, :dim], exact[used], rtol=1e-9, atol=1e-6)
-    assert not s.stress_grad[~near].any()  # fluid away from walls, and walls, carry none
+    assert not s.fields.stress_grad[~near].any()  # fluid away from walls, and walls, carry none
 
 
 def first_ring_acceleration(wall_stress):
@@ -79,7 +78,7 @@ def first_ring_acceleration(wall_stress):
     p.vel[f, 1] = v[f] * p.pos[f, 0] / r[f]
     s._rates()
     s._acceleration()
-    a_phi = (p.pos[:, 0] * s.acc[:, 1] - p.pos[:, 1] * s.acc[:, 0]) / r
+    a_phi = (p.pos[:, 0] * s.fields.acc[:, 1] - p.pos[:, 1] * s.fields.acc[:, 0]) / r
     ring = f & (r < couette.R1 + couette.DX)
     nu = couette.MU / 1000.0
     scale = nu * v[ring].mean() / couette.DX ** 2  # the viscous scale there: about 400 m/s^2
@@ -101,8 +100,8 @@ def test_walls_take_the_reaction_of_the_extrapolated_stress():
     p.vel[p.movable, :2] = rng.normal(0.0, 0.5, (int(p.movable.sum()), 2))
     s._rates()
     s._acceleration()
-    total = (p.mass[:, None] * s.acc[:, :2]).sum(axis=0)
-    scale = np.abs(p.mass[:, None] * s.acc[:, :2]).sum(axis=0)
+    total = (p.mass[:, None] * s.fields.acc[:, :2]).sum(axis=0)
+    scale = np.abs(p.mass[:, None] * s.fields.acc[:, :2]).sum(axis=0)
     assert np.all(np.abs(total) < 1e-9 * scale)
 
 
@@ -128,5 +127,5 @@ def test_extrapolated_wall_stress_without_viscosity_is_a_scene_error():
 
 def test_mean_wall_stress_allocates_no_gradient():
     s = box_in_tank(2, wall_stress="mean")
-    assert s.stress_grad.size == 0
-    assert box_in_tank(2).stress_grad.shape == (s.particles.n, 18)
+    assert s.fields.stress_grad.size == 0
+    assert box_in_tank(2).fields.stress_grad.shape == (s.particles.n, 18)

@@ -1,11 +1,11 @@
-"""PaddleComponent (waves.component): ports, outputs against waves.paddle, exact stepping and state."""
+"""PaddleComponent (coupling.paddle_component): ports, outputs against waves.paddle, exact stepping and state."""
 import math
 
 import numpy as np
 import pytest
 
 from coupling.component import Component, ComponentError
-from waves.component import PaddleComponent
+from coupling.paddle_component import PaddleComponent
 from waves.paddle import (
     flap_angle,
     flap_motion,
@@ -123,9 +123,11 @@ def test_piston_component():
 
 
 def test_public_surface():
+    import coupling
     import waves
 
-    assert waves.PaddleComponent is PaddleComponent
+    assert coupling.PaddleComponent is PaddleComponent
+    assert not hasattr(waves, "PaddleComponent")  # waves holds the plain models only
     wave = waves.RegularWave.from_table({"depth": 3.0, "height": 0.325, "period": 7.5})
     assert math.isclose(wave.wavelength, waves.wavelength_from_period(7.5, 3.0))
     with pytest.raises(TypeError):

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from coupling.connections import parse_records
-from examples.wave_tank import coupled_scene, zero_crossing
+from coupling.validation.wave_tank import coupled_scene, zero_crossing
 from sph_core import geometry
 from sph_core.physics.damping.zone import damp_velocities, damping_zone_for
 from sph_core.scene import scene_from_dict
@@ -104,7 +104,7 @@ def short_run(tmp_path_factory):
 def test_flap_wall_follows_the_paddle_angle(short_run):
     cosim, series = short_run
     solver = cosim.components["fluid"].solver
-    rot = solver.rot[solver.group_index("flap")]
+    rot = solver.walls.rot[solver.group_index("flap")]
     sph_angle = -math.atan2(rot[1, 0], rot[0, 0])  # top towards +x positive, as the paddle's
     paddle_angle = series["paddle.angle"][-1]
     assert paddle_angle > 0.005  # the ramp has started to tilt the flap towards the beach
@@ -130,7 +130,7 @@ def test_record_names_an_output_port(short_run):
 
 
 def test_finished_runs_are_kept_and_reported_together(tmp_path):
-    from examples.wave_tank import load_runs, save_run
+    from coupling.validation.wave_tank import load_runs, save_run
 
     t = np.linspace(0, 10, 11)
     for wave, dx in (("long", 0.05), ("short", 0.1), ("short", 0.05)):

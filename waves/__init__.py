@@ -1,8 +1,8 @@
 """Waves: linear dispersion, wavemaker theory, wave specifications and paddle kinematics.
 
-    from waves import RegularWave, flap_motion, PaddleComponent
+    from waves import RegularWave, flap_motion, paddle_kinematics
     wave = RegularWave.from_table({"depth": 3.0, "height": 0.325, "period": 7.5})
-    paddle = PaddleComponent(flap_motion(wave))
+    kinematics = paddle_kinematics(flap_motion(wave), 1.0)  # pose and velocities at t = 1 s
 """
 from waves.dispersion import (
     GRAVITY,
@@ -28,7 +28,6 @@ __all__ = [
     "GRAVITY",
     "FlapMotion",
     "InconsistentWaveError",
-    "PaddleComponent",
     "PaddleKinematics",
     "PistonMotion",
     "RegularWave",
@@ -48,11 +47,3 @@ __all__ = [
     "wavenumber_from_period",
 ]
 
-
-def __getattr__(name: str):
-    # PaddleComponent imports coupling; load it on first use so that coupling may import waves.
-    if name == "PaddleComponent":
-        from waves.component import PaddleComponent
-
-        return PaddleComponent
-    raise AttributeError(f"module 'waves' has no attribute {name!r}")

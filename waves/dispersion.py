@@ -11,9 +11,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from sph_core.constants import G
 from waves._arrays import positive_array, scalar_if_0d
 
-GRAVITY = 9.81  # default gravitational acceleration [m/s^2], used by every function in waves/
+GRAVITY = G  # default gravitational acceleration [m/s^2], used by every function in waves/
 
 _MAX_NEWTON_STEPS = 50
 _NEWTON_STEP_TOLERANCE = 1e-14  # relative size of the last Newton step; the next one is then ~1e-28

@@ -14,10 +14,11 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from sph_core.atomic import atomic_write_text
 from sph_core.kernel import normalisation
 from sph_core.levels import level_points
 from sph_core.monitors import LEVEL_STEP
-from sph_core.output import atomic_write_text, write_h5
+from sph_core.output import write_h5
 
 SPACING_2D = 1.0  # profile point spacing, in particle spacings
 SPACING_3D = 2.0  # topography grid spacing, in particle spacings

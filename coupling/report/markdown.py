@@ -6,7 +6,7 @@ import math
 import os
 from pathlib import Path
 
-from sph_core.output import atomic_write_text
+from sph_core.atomic import atomic_write_text
 
 
 def _f(x, unit: str = "", digits: int = 4) -> str:

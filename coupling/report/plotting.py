@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from sph_core.output import atomic_path_write
+from sph_core.atomic import atomic_path_write
 
 DPI = 120
 

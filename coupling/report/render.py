@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from coupling.report.bed import Snapshot
-from sph_core.output import atomic_path_write
+from sph_core.atomic import atomic_path_write
 
 WIDTH = 1600  # image width [px]
 MAX_ARROWS = 2000  # velocity vectors drawn (every k-th fluid particle)

@@ -9,6 +9,8 @@ from typing import NamedTuple
 
 from numba import njit, prange
 
+from sph_core.physics.declare import REQUIRED, Effect, Param
+
 RATE = 5.0  # default decay rate at the zone's end [1/s]
 
 
@@ -42,3 +44,17 @@ def damp_velocities(pos, vel, movable, zone, dt):
         vel[i, 0] *= f
         vel[i, 1] *= f
         vel[i, 2] *= f
+
+
+def _check(parsed, table, materials, source):
+    if parsed["start"] == parsed["end"]:
+        raise table.fail("end", table.data["end"], "must differ from start (the zone has a length)")
+
+
+EFFECT = Effect(
+    "damping", "a wave-absorbing zone: velocities decay past its start",
+    lambda setup, e: damping_zone_for(e["start"], e["end"], e["rate"]),
+    params=(Param("start", REQUIRED, "m", "where the zone starts (dim numbers)", kind="vector", pad=True),
+            Param("end", REQUIRED, "m", "where it reaches its full rate (dim numbers)", kind="vector", pad=True),
+            Param("rate", RATE, "1/s", "decay rate at the end", min=0.0)),
+    check=_check, seed="not in the seed")

@@ -15,8 +15,8 @@ w_i = clamp((Gamma_i - fade) / (full - fade), 0, 1) with the kernel sum
 Gamma_i = sum_j V_j W_ij (i and walls included; 1 inside the fluid, about 1/2 at its surface)
 fades the correction out there: none at and below Gamma = fade, all of it from Gamma = full on.
 Wall particles keep L = I (generalised walls fill the fluid's kernel near them).
-Schulze, Zago, Bilotta & Dalrymple (2025, arXiv:2511.10064) study this remedy for waves. Here a
-standing wave lost 0.8-1.0 % of its height a period with it, 6-7 % without (README, wave tank).
+Schulze, Zago, Bilotta & Dalrymple (2025, arXiv:2511.10064) study this remedy for waves
+(measurements: docs/physics.md).
 """
 import math
 from typing import NamedTuple
@@ -26,6 +26,7 @@ from numba import njit, prange
 from sph_core.kernel import dw_dr, w
 from sph_core.linalg import symmetric_cofactors
 from sph_core.neighbours import separation
+from sph_core.physics.declare import Effect, Field, Param, variant
 
 FADE = 0.5  # kernel sum at and below which the correction is off [-]
 FULL = 1.0  # kernel sum from which it is applied in full [-]
@@ -49,10 +50,40 @@ def corrected(corr, i, gx, gy, gz, three_d):
     return cx, cy, cz
 
 
+def pressure_force(kgc, corr, i, j, pi, pj, dwx, dwy, dwz, three_d, a):
+    """a = (ax, ay, az) with the pressure part of eq. 3 for pair ij added,
+    -(p_i / rho_i^2 + p_j / rho_j^2) m_j grad_i W_ij (pi, pj: p / rho^2; dw holds m_j grad_i W_ij),
+    with the corrected gradients L_i grad W, L_j grad W when the correction is on."""
+
+
+@variant(pressure_force, None)
+def _pressure_force_plain(kgc, corr, i, j, pi, pj, dwx, dwy, dwz, three_d, a):
+    ax, ay, az = a
+    pp = pi + pj
+    ax -= pp * dwx
+    ay -= pp * dwy
+    if three_d is not None:
+        az -= pp * dwz
+    return ax, ay, az
+
+
+@variant(pressure_force, GradientCorrection)
+def _pressure_force(kgc, corr, i, j, pi, pj, dwx, dwy, dwz, three_d, a):
+    ax, ay, az = a
+    gix, giy, giz = corrected(corr, i, dwx, dwy, dwz, three_d)
+    gjx, gjy, gjz = corrected(corr, j, dwx, dwy, dwz, three_d)
+    ax -= pi * gix + pj * gjx
+    ay -= pi * giy + pj * gjy
+    az -= pi * giz + pj * gjz
+    return ax, ay, az
+
+
 @njit(cache=True, parallel=True, error_model="numpy")
-def correction_pass(pos, mass, rho, movable, pair_start, pair_count, pairs, spread, three_d, h, sigma,
-                    kgc, corr):
-    """L_i of each particle as 6 components (xx, yy, zz, xy, xz, yz); I at walls."""
+def correction_pass(parts, lists, kern, kgc, out):
+    """L_i of each particle into out.corr as 6 components (xx, yy, zz, xy, xz, yz); I at walls."""
+    pos, mass, rho, movable, corr = parts.pos, parts.mass, parts.rho, parts.movable, out.corr
+    h, sigma, three_d = kern.h, kern.sigma, kern.three_d
+    pair_start, pair_count, pairs, spread = lists
     w0 = w(0.0, h, sigma)
     for k in prange(spread.size):
         i = spread[k]
@@ -99,3 +130,16 @@ def correction_pass(pos, mass, rho, movable, pair_start, pair_count, pairs, spre
             corr[i, 3] = c01 / det
             corr[i, 4] = c02 / det
             corr[i, 5] = c12 / det
+
+
+def _check(parsed, table, materials, source):
+    if not parsed["fade"] < parsed["full"] <= 1.5:
+        raise table.fail("full", parsed["full"], f"need fade = {parsed['fade']} < full <= 1.5 (kernel sums)")
+
+
+EFFECT = Effect(
+    "gradient_correction", "Bonet-Lok corrected kernel gradients in the pressure force",
+    lambda setup, e: GradientCorrection(e["fade"], e["full"]),
+    params=(Param("fade", FADE, "1", "kernel sum at and below which the correction is off", min=0.0),
+            Param("full", FULL, "1", "kernel sum from which it is applied in full")),
+    fields=(Field("corr", 6),), check=_check, seed="not in the seed")

@@ -1,19 +1,15 @@
 """Fickian particle shifting (Lind, Xu, Stansby & Rogers 2012), sized as Sun, Colagrossi,
 Marrone & Zhang (2017) size the delta+-SPH shift; not in the seed.
 
-In a shear flow the particles of weakly compressible SPH drift out of a uniform arrangement:
-in Couette case 2 the first fluid ring at the fixed inner cylinder lost a third of its
-particles by t = 0.8 s, and the sums of eq. 7 and eq. 3 there lost their accuracy with them.
-After each drift every fluid particle is moved a little down the gradient of the particle
+In a shear flow the particles of weakly compressible SPH drift out of a uniform arrangement,
+and the sums of eq. 7 and eq. 3 lose their accuracy with them (docs/physics.md). After each drift every fluid particle is moved a little down the gradient of the particle
 concentration,
 
     dr_i = -A h v_ref dt sum_j grad_i W_ij V_j,
 
 A = 2: Sun et al.'s CFL Ma (2 h_s)^2 with h_s = h / 2 the smoothing length (h the support
 radius) and v_ref the scene's reference velocity (c = 10 v_ref). Sun et al.'s anti-clumping
-factor 1 + 0.2 (W_ij / W(dx))^4 is left out: it holds the particles in a lattice, and on
-Couette case 2's rings that let an alternating ring-to-ring velocity grow (0.02-0.03 of
-v(R2)), a mode the strain rate of eq. 7 does not see. The shift is at most 0.1 dx a step. The sum runs over walls too, so
+factor is left out (docs/physics.md). The shift is at most 0.1 dx a step. The sum runs over walls too, so
 fluid keeps its spacing from them. The particle takes the velocity of the flow where it is
 shifted to, v_i += (dr_i . grad) v_i (Xu, Stansby & Laurence 2009; Lind et al. 2012), with
 grad v_i = sum_j V_j (v_j - v_i) (x) grad_i W_ij over the velocities the strain rate sees (at
@@ -28,6 +24,7 @@ from numba import njit, prange
 
 from sph_core.kernel import dw_dr, w
 from sph_core.neighbours import separation
+from sph_core.physics.declare import Effect, Field, Param
 
 COEFFICIENT = 2.0  # A [-]
 MAX_SHIFT = 0.1  # largest shift a step [spacings]
@@ -44,10 +41,12 @@ def shifting_for(coefficient: float, h: float, v_ref: float, dx: float) -> Shift
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
-def shift_pass(pos, vel, mass, rho, movable, pair_start, pair_count, pairs, spread, three_d, h, sigma,
-               shifting, dt, shift, dvel):
+def shift_pass(parts, vel, lists, kern, shifting, dt, shift, dvel):
     """dr_i of every particle into shift and the velocity it takes with it into dvel (both
-    zero at walls and near a free surface)."""
+    zero at walls and near a free surface); vel: the velocities the strain rate sees."""
+    pos, mass, rho, movable = parts.pos, parts.mass, parts.rho, parts.movable
+    pair_start, pair_count, pairs, spread = lists
+    h, sigma, three_d = kern.h, kern.sigma, kern.three_d
     w0 = w(0.0, h, sigma)
     coef = shifting.rate * dt
     cap = MAX_SHIFT * shifting.dx
@@ -110,3 +109,10 @@ def apply_shift(pos, vel, shift, dvel, movable):
             for c in range(3):
                 pos[i, c] += shift[i, c]
                 vel[i, c] += dvel[i, c]
+
+
+EFFECT = Effect(
+    "shifting", "Fickian particle shifting down the concentration gradient",
+    lambda setup, e: shifting_for(e["coefficient"], setup.h, setup.v_max, setup.scene.dx),
+    params=(Param("coefficient", COEFFICIENT, "1", "A of the shift", positive=True),),
+    fields=(Field("shift_dv", 3),), seed="not in the seed")

@@ -12,6 +12,9 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from sph_core.physics.declare import Effect, Param, Variant, term, variant
+from sph_core.schema import SceneError
+
 MU_MAX = 5000.0  # default cap mu_max of eq. 14 [Pa s] (seed sec. 2.4)
 COHESION = 0.0  # default cohesion C [Pa]: cohesionless
 
@@ -44,3 +47,27 @@ def yield_viscosity(cohesion, sin_phi, mu_max, p, s_star):
 def soil_viscosity(law, mat, p, s_star):
     """Eq. 14 for a particle of material mat at pressure p and strain magnitude S*."""
     return yield_viscosity(law.cohesion[mat], law.sin_phi[mat], law.mu_max[mat], p, s_star)
+
+
+@term(off=lambda soil, mat, p, s_star, mu: mu)
+def soil_or(soil, mat, p, s_star, mu):
+    """Eq. 14's viscosity for a soil material when the soil model is on, else mu [Pa s]."""
+
+
+@variant(soil_or, MohrCoulomb)
+def _soil_or(soil, mat, p, s_star, mu):
+    if soil.is_soil[mat]:
+        return soil_viscosity(soil, mat, p, s_star)
+    return mu
+
+
+def _check(parsed, table, materials, source):
+    if not any(m.is_soil for m in materials):
+        raise SceneError(f"{source}: effects.soil: no soil material (give a [[materials]] table a friction_angle)")
+
+
+EFFECT = Effect(
+    "soil", "soil materials (those with a friction_angle) take the Mohr-Coulomb viscosity", None,
+    params=(Param("model", "mohr-coulomb", "", "soil law", kind="choice", choices=("mohr-coulomb",)),),
+    needs=("viscosity",), check=_check, variant_key="model",
+    variants={"mohr-coulomb": Variant(lambda setup, e: mohr_coulomb_for(setup.scene.materials))}, seed="eq. 14")

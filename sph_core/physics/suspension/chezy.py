@@ -22,6 +22,11 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from sph_core.kernel import w
+from sph_core.physics.soil.mohr_coulomb import soil_viscosity
+from sph_core.physics.declare import CARRIED, Effect, Field, Param, Variant, term, variant
+from sph_core.schema import SceneError
+
 CF = 0.01  # Chezy friction coefficient C_f (seed sec. 2.5; 0.007-0.03 recommended)
 LOWER = 0.3  # concentration below which the blend is wetted (eq. 16)
 UPPER = 0.6  # concentration above which the blend is dry (eq. 16)
@@ -74,3 +79,77 @@ def blend(c, lower, upper, mu_l, mu_c, mu_s):
 def phase_labels(c: np.ndarray, lower: float, upper: float) -> np.ndarray:
     """Phase label per concentration: WATER, SUSPENSION or SOIL, the regimes of eq. 16."""
     return np.where(c <= lower, WATER, np.where(c < upper, SUSPENSION, SOIL)).astype(np.int8)
+
+
+@term(off=lambda susp, parts, i, w0: (0.0, 0.0))
+def concentration_start(susp, parts, i, w0):
+    """(soil, all) Shepard sums of eq. 16's concentration with i itself in them."""
+
+
+@variant(concentration_start, Chezy)
+def _concentration_start(susp, parts, i, w0):
+    if not parts.movable[i]:
+        return 0.0, 0.0
+    c_all = parts.mass[i] / parts.rho[i] * w0
+    return (c_all if susp.is_soil[parts.mat[i]] else 0.0), c_all
+
+
+@term(off=lambda susp, c, parts, kern, j, r: c)
+def concentration_pair(susp, c, parts, kern, j, r):
+    """The sums c = (soil, all) with neighbour j added (movable neighbours only)."""
+
+
+@variant(concentration_pair, Chezy)
+def _concentration_pair(susp, c, parts, kern, j, r):
+    if not parts.movable[j]:
+        return c
+    vw = parts.mass[j] / parts.rho[j] * w(r, kern.h, kern.sigma)
+    return (c[0] + vw if susp.is_soil[parts.mat[j]] else c[0]), c[1] + vw
+
+
+@term(off=lambda susp, c, mat_i, out, i: None)
+def concentration_store(susp, c, mat_i, out, i):
+    """c_i = soil / all into out.conc; a wall particle with no fluid around takes its material's."""
+
+
+@variant(concentration_store, Chezy)
+def _concentration_store(susp, c, mat_i, out, i):
+    if c[1] > 0.0:
+        out.conc[i] = c[0] / c[1]
+    else:
+        out.conc[i] = 1.0 if susp.is_soil[mat_i] else 0.0
+
+
+@term(off=lambda susp, visc, soil, mu_t, p, s_star, vel, out, i, mu: mu)
+def suspension_or(susp, visc, soil, mu_t, p, s_star, vel, out, i, mu):
+    """Eq. 16's blend for particle i when the suspension model is on (mu_l* from the liquid's
+    mu + mu_t, mu_c* of eq. 15 at |v_i|^2, mu_s* of eq. 14 + mu_t), else mu [Pa s]."""
+
+
+@variant(suspension_or, Chezy)
+def _suspension_or(susp, visc, soil, mu_t, p, s_star, vel, out, i, mu):
+    v2 = vel[i, 0] ** 2 + vel[i, 1] ** 2 + vel[i, 2] ** 2
+    mu_l = visc.mu[susp.liquid] + mu_t
+    mu_s = soil_viscosity(soil, susp.soil, p, s_star) + mu_t
+    mu_c = chezy_viscosity(susp.rho_s, susp.cf, v2, s_star, mu_t, susp.cap)
+    return blend(out.conc[i], susp.lower, susp.upper, mu_l, mu_c, mu_s)
+
+
+def _check(parsed, table, materials, source):
+    if not parsed["lower"] < parsed["upper"] < 1.0:
+        raise table.fail("upper", parsed["upper"], f"need lower = {parsed['lower']} < upper < 1")
+    soil = [m.name for m in materials if m.is_soil]
+    if len(soil) != 1 or len(soil) == len(materials):
+        raise SceneError(f"{source}: effects.suspension: needs exactly one soil material and a "
+                         f"liquid one (soil materials: {soil})")
+
+
+EFFECT = Effect(
+    "suspension", "Chezy suspension-layer viscosity blended by the soil concentration", None,
+    params=(Param("model", "chezy", "", "suspension law", kind="choice", choices=("chezy",)),
+            Param("cf", CF, "1", "Chezy friction coefficient C_f", min=0.0),
+            Param("lower", LOWER, "1", "concentration below which the blend is wetted", positive=True),
+            Param("upper", UPPER, "1", "concentration above which the blend is dry", positive=True)),
+    needs=("viscosity", "soil"), fields=(Field("conc", 0, CARRIED),), check=_check, variant_key="model",
+    variants={"chezy": Variant(lambda setup, e: chezy_for(setup.scene.materials, e["cf"], e["lower"], e["upper"]))},
+    seed="eqs. 15-16")

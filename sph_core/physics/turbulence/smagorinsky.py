@@ -10,6 +10,8 @@ from typing import NamedTuple
 
 from numba import njit
 
+from sph_core.physics.declare import Effect, Param, Variant, term, variant
+
 CS = 0.1  # Smagorinsky constant C_S (seed sec. 2.2)
 
 
@@ -35,7 +37,20 @@ def eddy_viscosity(l2, rho, s_star):
     return rho * l2 * s_star
 
 
-@njit(cache=True)
-def turbulent_viscosity(law, rho, s_star):
-    """Eq. 9 with the record's mixing length."""
-    return eddy_viscosity(law.l2, rho, s_star)
+@term(off=lambda turb, rho, s_star: 0.0)
+def turbulent_viscosity(turb, rho, s_star):
+    """mu_t of eq. 9 [Pa s]; 0 when turbulence is off (kernels call the variants below)."""
+    return 0.0 if turb is None else eddy_viscosity(turb.l2, rho, s_star)
+
+
+@variant(turbulent_viscosity, Smagorinsky)
+def _turbulent_viscosity(turb, rho, s_star):
+    return eddy_viscosity(turb.l2, rho, s_star)
+
+
+EFFECT = Effect(
+    "turbulence", "Smagorinsky eddy viscosity mu_t added to mu", None,
+    params=(Param("model", "smagorinsky", "", "closure", kind="choice", choices=("smagorinsky",)),
+            Param("cs", CS, "1", "Smagorinsky constant C_S", min=0.0)),
+    needs=("viscosity",), variant_key="model",
+    variants={"smagorinsky": Variant(lambda setup, e: smagorinsky_for(e["cs"], setup.h))}, seed="eqs. 8-9")

@@ -1,11 +1,9 @@
 """Wall stress extrapolated from the fluid ([boundary] wall_stress = "extrapolated"); not in the seed.
 
 Generalised walls give a wall particle the Shepard mean of the fluid's strain
-(interactions.wall_strain_pass): the stress at the fluid around it, not at the wall particle.
-Where the stress varies across the wall, that holds the fluid too weakly: at Couette case 2's
-fixed inner cylinder tau_r_phi grows as 1/r^2 towards the wall, the wall rings carried 0.67
-and 0.45 of it, and the first fluid ring was pulled forward at 123 m/s^2 (a third of the
-viscous scale nu v / dx^2) on the exact profile. As Adami, Hu & Adams (2012) carry the
+(physics/walls/generalised.py): the stress at the fluid around it, not at the wall particle.
+Where the stress varies across the wall (Couette case 2's inner cylinder, docs/physics.md),
+that holds the fluid too weakly. As Adami, Hu & Adams (2012) carry the
 pressure to a wall particle with the momentum equation, here each fluid particle f carries
 its own stress to a wall particle w of its pair by its stress gradient,
 
@@ -26,6 +24,7 @@ from numba import njit, prange
 from sph_core.kernel import dw_dr
 from sph_core.linalg import symmetric_cofactors
 from sph_core.neighbours import separation
+from sph_core.physics.declare import term, variant
 
 MIN_SPREAD = 0.25  # smallest eigenvalue of the fluid's moment matrix for a gradient [-]
 
@@ -42,25 +41,34 @@ def carried(tau_rho2, grad, f, c, ex, ey, ez, rho_f2, inv_rho_w2):
     return tau_rho2[f, c] + tau_w * inv_rho_w2
 
 
-@njit(cache=True, inline="always")
-def pair_stress(tau_rho2, rho, movable, wall_stress, i, j, rx, ry, rz):
+@term(off=lambda wall_stress, tau_rho2, rho, movable, i, j, rx, ry, rz: mean_stress(tau_rho2, i, j))
+def pair_stress(wall_stress, tau_rho2, rho, movable, i, j, rx, ry, rz):
     """tau_i / rho_i^2 + tau_j / rho_j^2 of eq. 3 as (xx, yy, zz, xy, xz, yz), r_ij = (rx, ry,
     rz); for a fluid-wall pair with extrapolated wall stress the wall particle's tau is tau_w
     above."""
-    if wall_stress is not None and movable[i] != movable[j]:
-        if movable[i]:
-            f, wl, ex, ey, ez = i, j, -rx, -ry, -rz  # x_w - x_f = -r_ij
-        else:
-            f, wl, ex, ey, ez = j, i, rx, ry, rz
-        g, rf2, inv_w2 = wall_stress.grad, rho[f] * rho[f], 1.0 / (rho[wl] * rho[wl])
-        return (carried(tau_rho2, g, f, 0, ex, ey, ez, rf2, inv_w2),
-                carried(tau_rho2, g, f, 1, ex, ey, ez, rf2, inv_w2),
-                carried(tau_rho2, g, f, 2, ex, ey, ez, rf2, inv_w2),
-                carried(tau_rho2, g, f, 3, ex, ey, ez, rf2, inv_w2),
-                carried(tau_rho2, g, f, 4, ex, ey, ez, rf2, inv_w2),
-                carried(tau_rho2, g, f, 5, ex, ey, ez, rf2, inv_w2))
+
+
+@njit(cache=True, inline="always")
+def mean_stress(tau_rho2, i, j):
     return (tau_rho2[i, 0] + tau_rho2[j, 0], tau_rho2[i, 1] + tau_rho2[j, 1], tau_rho2[i, 2] + tau_rho2[j, 2],
             tau_rho2[i, 3] + tau_rho2[j, 3], tau_rho2[i, 4] + tau_rho2[j, 4], tau_rho2[i, 5] + tau_rho2[j, 5])
+
+
+@variant(pair_stress, ExtrapolatedWallStress)
+def _pair_stress(wall_stress, tau_rho2, rho, movable, i, j, rx, ry, rz):
+    if movable[i] == movable[j]:
+        return mean_stress(tau_rho2, i, j)
+    if movable[i]:
+        f, wl, ex, ey, ez = i, j, -rx, -ry, -rz  # x_w - x_f = -r_ij
+    else:
+        f, wl, ex, ey, ez = j, i, rx, ry, rz
+    g, rf2, inv_w2 = wall_stress.grad, rho[f] * rho[f], 1.0 / (rho[wl] * rho[wl])
+    return (carried(tau_rho2, g, f, 0, ex, ey, ez, rf2, inv_w2),
+            carried(tau_rho2, g, f, 1, ex, ey, ez, rf2, inv_w2),
+            carried(tau_rho2, g, f, 2, ex, ey, ez, rf2, inv_w2),
+            carried(tau_rho2, g, f, 3, ex, ey, ez, rf2, inv_w2),
+            carried(tau_rho2, g, f, 4, ex, ey, ez, rf2, inv_w2),
+            carried(tau_rho2, g, f, 5, ex, ey, ez, rf2, inv_w2))
 
 
 @njit(cache=True, inline="always")
@@ -73,9 +81,13 @@ def spread_enough(m00, m11, m22, m01, m02, m12):
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
-def stress_gradient_pass(pos, mass, rho, movable, pair_start, pair_count, pairs, spread, three_d, h, sigma,
-                         tau_rho2, grad):
-    """grad tau of every fluid particle with a wall particle among its neighbours (else 0)."""
+def stress_gradient_pass(parts, lists, kern, out):
+    """grad tau of every fluid particle with a wall particle among its neighbours (else 0),
+    into out.stress_grad."""
+    pos, mass, rho, movable = parts.pos, parts.mass, parts.rho, parts.movable
+    pair_start, pair_count, pairs, spread = lists
+    h, sigma, three_d = kern.h, kern.sigma, kern.three_d
+    tau_rho2, grad = out.tau_rho2, out.stress_grad
     n_c = 6 if three_d is not None else 4  # 2D: xx, yy, zz, xy (xz, yz vanish)
     for k in prange(spread.size):
         i = spread[k]

@@ -33,14 +33,14 @@ from pathlib import Path
 import numpy as np
 
 from coupling.cosim import cosim_from_dict, run_cosim
-from examples._common import Stopwatch, load_run_files, pyplot, save_figure, save_run_files
+from coupling.validation.common import Stopwatch, load_run_files, pyplot, save_figure, save_run_files
 from sph_core.output import atomic_write_json
 from sph_core.schema import SceneError, read_toml
 from waves.dispersion import group_velocity
 from waves.paddle import half_cosine_ramp
 from waves.reflection import harmonic_amplitude, separate
 
-SCENES = Path(__file__).resolve().parents[1] / "scenes" / "wave_tank"
+SCENES = Path(__file__).resolve().parents[2] / "scenes" / "wave_tank"
 # name -> (coupled scene, gauge monitor, gauge x [m], the second gauge of a reflection analysis or None)
 WAVES = {"short": ("short_wave.toml", "gauge_x14", 14.0, None),
          "long": ("long_wave.toml", "gauge_x39_5", 39.5, ("gauge_x30", 30.0))}

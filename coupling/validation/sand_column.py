@@ -16,7 +16,7 @@ Reported for each run, from the particles at rest:
 - flank angle: least-squares line z(r) through the top particle (+ dx/2) of each dx x dx
   column of the deposit, r the column centre's distance from the axis, over the columns
   whose top lies between 20 % and 80 % of the deposit height
-  (examples.granular_collapse.flank_angle, the same method as the 2D case);
+  (coupling.validation.granular_collapse.flank_angle, the same method as the 2D case);
 - deposit height H: highest particle centre + dx/2;
 - the laws of ../shared/reference/granular_column_seed_case_predictions.csv beside them:
   axisymmetric Lube et al. (2004) runout and height, Lajeunesse et al. (2004) runout, with
@@ -36,9 +36,10 @@ from pathlib import Path
 
 import numpy as np
 
-from examples._common import load_run_files, pyplot, reference_dir, save_figure, save_run_files
-from examples.granular_collapse import G, REST, collapse, flank_angle
+from coupling.validation.common import load_run_files, pyplot, reference_dir, save_figure, save_run_files
+from coupling.validation.granular_collapse import REST, collapse, flank_angle
 from sph_core.output import RunWriter, atomic_write_json
+from sph_core.physics.body_force.gravity import G
 from sph_core.scene import scene_from_dict
 
 B = 0.03  # column base side [m]

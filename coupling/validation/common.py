@@ -15,7 +15,7 @@ from sph_core.output import atomic_path_write, atomic_write_json
 def reference_dir() -> Path:
     """../shared/reference beside the repository, or $KOLK_REFERENCE."""
     env = os.environ.get("KOLK_REFERENCE")
-    d = Path(env) if env else Path(__file__).resolve().parents[1].parent / "shared" / "reference"
+    d = Path(env) if env else Path(__file__).resolve().parents[2].parent / "shared" / "reference"
     if not d.is_dir():
         raise FileNotFoundError(f"reference data folder not found: {d} (set KOLK_REFERENCE)")
     return d

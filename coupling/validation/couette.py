@@ -9,7 +9,7 @@ eleven viscous time scales (R2 - R1)^2 / (pi^2 nu); the normalised profile
 v = A r + B / r (../shared/reference/couette_axisymmetric_analytical.csv): the steady
 profile, the mean of the snapshots over the last quarter of the run (every 0.02 s), and the
 final one. The walls carry the fluid's stress extrapolated to them, and the particles are
-shifted (see README, Couette). About a minute per case.
+shifted (see docs/validation.md, Couette). About a minute per case.
 """
 from __future__ import annotations
 
@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from coupling.report.bed import read_snapshot, snapshot_files
-from examples._common import Stopwatch, pyplot, read_csv, save_figure
+from coupling.validation.common import Stopwatch, pyplot, read_csv, save_figure
 from sph_core.run import run_scene
 from sph_core.scene import scene_from_dict
 from sph_core.solver import Solver

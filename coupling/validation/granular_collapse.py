@@ -24,9 +24,10 @@ from pathlib import Path
 
 import numpy as np
 
-from examples._common import Stopwatch, pyplot, reference_dir, save_figure
+from coupling.validation.common import Stopwatch, pyplot, reference_dir, save_figure
 from sph_core.checkpoint import read_checkpoint, write_checkpoint
 from sph_core.output import RunWriter
+from sph_core.physics.body_force.gravity import G
 from sph_core.scene import scene_from_dict
 from sph_core.solver import Solver
 
@@ -43,7 +44,6 @@ REST = 0.02  # at rest below REST * sqrt(g H0)
 T_MIN = 0.15  # not at rest before this time [s] (the column starts at rest)
 SETTLE_DX = 0.1  # a settled deposit's front and top move less than this many dx (collapse)
 NEWTONIAN_STOP = 0.9  # the Newtonian run stops when its front reaches this share of the floor
-G = 9.81
 CHECKPOINT_EVERY_S = 300.0  # wall seconds between checkpoints of a run that writes them
 
 

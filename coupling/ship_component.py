@@ -1,4 +1,4 @@
-"""The native ship sway model as a coupled component (coupling.component.Component).
+"""The native ship sway model (ship_dynamics.sway) as a coupled component.
 
 Inputs (both optional):
     hydro_force  [N]  SPH force on the hull section along the thrust axis; scaled by
@@ -17,8 +17,6 @@ from ship_dynamics.brix import jet_velocity
 from ship_dynamics.parameters import ShipParameters
 from ship_dynamics.power import PowerSchedule, constant_power
 from ship_dynamics.sway import SwayState, advance_sway, thruster_thrust
-
-_TIME_TOLERANCE = 1e-9  # relative mismatch allowed between advance's t and the component's time [-]
 
 SHIP_PORTS = (
     Port("hydro_force", "N", "in", description="SPH force on the hull section, thrust direction positive"),
@@ -92,10 +90,7 @@ class ShipSway(Component):
     def advance(self, t: float, dt: float) -> None:
         if not (math.isfinite(t) and math.isfinite(dt) and dt > 0.0):
             raise ComponentError(f"component {self.name!r}: bad step t = {t!r}, dt = {dt!r}")
-        if abs(t - self._time) > _TIME_TOLERANCE * max(1.0, abs(t)):
-            raise ComponentError(
-                f"component {self.name!r}: asked to advance from t = {t!r} s but it is at {self._time!r} s"
-            )
+        self.check_advance_time(t)
         self._state = advance_sway(self.params, self._state, t, dt, self.power_at, self._hydro_force)
         self._time = t + dt
 

@@ -7,7 +7,7 @@ particle leaves the tank. Runs in about 15 s at dx = 0.02 m.
 The tank uses the seed's dynamic walls (sec. 2.6): at rest they start with the
 fluid's hydrostatic density and stay quiet (peak speed 0.23 % of sqrt(gH)); the
 generalised walls give a start-up transient at the free-surface corners of 1.2 %
-(README, Validation).
+(docs/validation.md).
 """
 from __future__ import annotations
 
@@ -16,8 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
-from examples._common import Stopwatch, pyplot, save_figure
+from coupling.validation.common import Stopwatch, pyplot, save_figure
 from sph_core.output import read_timeseries
+from sph_core.physics.body_force.gravity import G
 from sph_core.run import run_scene
 from sph_core.scene import scene_from_dict
 from sph_core.solver import Solver
@@ -26,7 +27,6 @@ DEPTH = 1.0  # water depth H [m]
 WIDTH = 1.0  # tank width [m]
 DX = 0.02  # default particle spacing [m]
 END = 2.0  # simulated time [s]
-G = 9.81
 
 
 def scene_dict(dx: float = DX, end_time: float = END) -> dict:

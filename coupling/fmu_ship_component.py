@@ -1,9 +1,11 @@
 """A ship component backed by an FMI 2.0 or 3.0 co-simulation FMU (the layer above ship_dynamics.fmi).
 
 A mapping table {port name: FMU variable name} plugs in FMUs whose variables are named otherwise;
-the component offers only the ports the table names (see ship_dynamics.component.SHIP_PORTS).
+the component offers only the ports the table names (see coupling.ship_component.SHIP_PORTS).
 The FMU is checked when the component is made, value references are resolved once, and the
-component steps the FMU explicitly: set inputs, doStep(t, dt), get outputs.
+component steps the FMU explicitly: set inputs, doStep(t, dt), get outputs. What the FMU does
+wrong raises ship_dynamics.errors.FmuError (FmuCheckError, FmuStepError), misuse ComponentError;
+coupling.components makes either a scene error when the component is built from a scene.
 """
 from __future__ import annotations
 
@@ -18,7 +20,7 @@ from typing import Any, Mapping
 import fmpy
 
 from coupling.component import Component, ComponentError, Port, Value
-from ship_dynamics.component import SHIP_PORTS, finite_input
+from coupling.ship_component import SHIP_PORTS, finite_input
 from ship_dynamics.errors import FmuError, FmuStepError
 from ship_dynamics.fmi import FmiCallError, FmiSlave, log_suffix, status_name
 from ship_dynamics.fmu_check import REAL_TYPES, ExpectedVariable, check_fmu
@@ -27,7 +29,6 @@ SHIP_FMU_MAPPING = {port.name: port.name for port in SHIP_PORTS}
 """Mapping for FMUs exported by ship_dynamics.fmu_export: the variables bear the port names."""
 POWER_SWITCH = "use_power_input"  # Boolean FMU input set true once the power port is fed
 _CAUSALITY = {"in": "input", "out": "output"}  # FMU causality a port direction needs
-_TIME_TOLERANCE = 1e-9  # relative mismatch allowed between advance's t and the component's time [-]
 
 
 @dataclass
@@ -153,10 +154,7 @@ class FmuShip(Component):
         slave = self._running()
         if not (math.isfinite(t) and math.isfinite(dt) and dt > 0.0):
             raise ComponentError(f"component {self.name!r}: bad step t = {t!r}, dt = {dt!r}")
-        if abs(t - self._time) > _TIME_TOLERANCE * max(1.0, abs(t)):
-            raise ComponentError(
-                f"component {self.name!r}: asked to advance from t = {t!r} s but it is at {self._time!r} s"
-            )
+        self.check_advance_time(t)
         try:
             terminate = slave.do_step(t, dt)
         except FmiCallError as e:

@@ -24,12 +24,12 @@ from pathlib import Path
 
 import numpy as np
 
-from examples import couette, dambreak, hydrostatic, wave_tank
-from examples._common import pyplot, save_figure
+from coupling.validation import couette, dambreak, hydrostatic, wave_tank
+from coupling.validation.common import pyplot, save_figure
 from sph_core.cases import A
 from sph_core.output import atomic_write_text
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]  # the repository
 FULL = {"hydrostatic": (0.04, 0.02, 0.01), "dambreak": (A / 10, A / 20, A / 40),
         "couette": (0.05, 0.035, 0.025), "waves": (0.2, 0.141, 0.1),
         "ship": (40.0, 20.0, 10.0, 5.0), "coupling": (0.04, 0.02, 0.01)}

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from examples._common import pyplot, save_figure
+from coupling.validation.common import pyplot, save_figure
 from sph_core.cases import A, dambreak_dict
 from sph_core.integrator import CFL
 from sph_core.physics.body_force.gravity import G

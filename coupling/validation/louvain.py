@@ -28,10 +28,11 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial import cKDTree
 
-from examples._common import Stopwatch, pyplot, save_figure
+from coupling.validation.common import Stopwatch, pyplot, save_figure
 from sph_core.cases import LOUVAIN_BED, LOUVAIN_EFFECTS, LOUVAIN_WATER, louvain_dict
 from sph_core.kernel import w_array
 from sph_core.output import RunWriter, atomic_write_json
+from sph_core.physics.body_force.gravity import G
 from sph_core.physics.suspension.chezy import phase_labels
 from sph_core.scene import scene_from_dict
 from sph_core.solver import Solver
@@ -41,7 +42,6 @@ TIMES = (0.25, 0.5, 0.75, 1.0)  # snapshot times [s] (seed fig. 7)
 FRONT_EVERY = 0.01  # front sampling interval [s]
 LOWER, UPPER = 0.3, 0.6  # phase thresholds (eq. 16)
 DENSITY_TOLERANCE = 0.03  # |rho / rho0 - 1| for a stable run
-G = 9.81
 COLOURS = ("tab:blue", "gold", "tab:red")  # water, suspension, soil (seed fig. 7)
 
 

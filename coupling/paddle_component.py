@@ -1,4 +1,4 @@
-"""The wave paddle as a coupled component (coupling.component.Component).
+"""The wave paddle (waves.paddle) as a coupled component.
 
 The paddle's motion is a prescribed function of time (waves.paddle), so its whole state is the
 current time: advance moves it to t + dt exactly and save/restore are exact. It has no inputs.
@@ -21,11 +21,8 @@ from __future__ import annotations
 import math
 from typing import Any, Mapping
 
-
 from coupling.component import Component, ComponentError, Port, Value
 from waves.paddle import FlapMotion, PistonMotion, paddle_kinematics, still_water_displacement
-
-_TIME_TOLERANCE = 1e-9  # relative mismatch allowed between advance's t and the component's time [-]
 
 
 class PaddleComponent(Component):
@@ -65,10 +62,7 @@ class PaddleComponent(Component):
     def advance(self, t: float, dt: float) -> None:
         if not (math.isfinite(t) and math.isfinite(dt) and dt >= 0.0):
             raise ComponentError(f"component {self.name!r}: bad step t = {t!r}, dt = {dt!r}")
-        if abs(t - self._time) > _TIME_TOLERANCE * max(1.0, abs(t)):
-            raise ComponentError(
-                f"component {self.name!r}: asked to advance from t = {t!r} s but it is at {self._time!r} s"
-            )
+        self.check_advance_time(t)
         self._time = t + dt
 
     def get_outputs(self) -> dict[str, Value]:
