@@ -2,10 +2,12 @@
 The terms are declared in newtonian.py (with their off variants); each law's module registers
 its implementations of them."""
 from sph_core.physics.declare import CARRIED, KEPT, Effect, Field, Param, Variant
+from sph_core.physics.viscosity import morris
 from sph_core.physics.viscosity.newtonian import newtonian_for
 
 VARIANTS = {
     "newtonian": Variant(newtonian_for, doc="tau = mu* eps with eps of eq. 7; mu* of eq. 8"),
+    "morris": morris.VARIANT,
 }
 
 EFFECT = Effect(
