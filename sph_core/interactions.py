@@ -18,10 +18,10 @@ Pair names: r_ij = x_i - x_j, v_ij = v_i - v_j, dw_ij = grad_i W_ij.
 Tensors are stored as 6 components: xx, yy, zz, xy, xz, yz.
 """
 import math
-from typing import NamedTuple
-
 
 from numba import njit, prange
+
+from sph_core.bundles import KernelParams, PairLists, ParticleArrays  # noqa: F401  (the passes' bundles)
 
 from sph_core.kernel import dw_dr, w
 from sph_core.neighbours import separation
@@ -33,32 +33,6 @@ from sph_core.physics.suspension.chezy import concentration_pair, concentration_
 from sph_core.physics.viscosity.newtonian import strain_pair, strain_store, stress_store, viscous_force
 from sph_core.physics.walls.repulsion import repulsion_force
 from sph_core.physics.xsph.monaghan import xsph_pair, xsph_store
-
-
-class ParticleArrays(NamedTuple):
-    pos: object
-    vel: object
-    rho: object
-    mass: object
-    mat: object
-    group: object
-    movable: object
-    needs_acc: object
-
-
-class PairLists(NamedTuple):
-    """Neighbour lists: particle i's in pairs[start[i] : start[i] + count[i]]; the passes loop
-    over particles in the order of spread."""
-    start: object
-    count: object
-    pairs: object
-    spread: object
-
-
-class KernelParams(NamedTuple):
-    h: float  # support radius [m]
-    sigma: float  # normalisation of eq. 1
-    three_d: object  # True in 3D, None in 2D
 
 
 BLOCK = 256  # particles a call of a block loop

@@ -17,6 +17,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit, prange
 
+from sph_core.bundles import PairLists
+
 
 class CellGrid(NamedTuple):
     origin: np.ndarray  # (3,) lower corner of the grid [m]
@@ -375,7 +377,6 @@ class NeighbourLists:
 
     def lists(self):
         """The neighbour lists as the pair passes take them (interactions.PairLists)."""
-        from sph_core.interactions import PairLists
         return PairLists(self.pair_start, self.pair_count, self.pairs, self.spread)
 
     def keep(self, keep: np.ndarray) -> None:

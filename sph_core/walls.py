@@ -23,6 +23,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from sph_core.physics.walls.generalised import GroupMotion
 from sph_core.scene import WallMotion
 
 
@@ -140,7 +141,6 @@ class WallGroups:
 
     def motion(self):
         """The groups' rigid motion as the wall passes take it."""
-        from sph_core.physics.walls.generalised import GroupMotion
         return GroupMotion(self.group_velocity, self.group_omega, self.pivot0 + self.disp)
 
     def set_motion(self, name: str, velocity=None, omega=None) -> None:

@@ -32,7 +32,7 @@ def xsph_store(xsph, s, movable_i, out, i):
 
 @variant(xsph_store, XSPH)
 def _xsph_store(xsph, s, movable_i, out, i):
-    e = xsph.eps if movable_i else 0.0
+    e = xsph.eps * movable_i  # 0 at walls (a product, not a branch: numba's inliner warns on the branch)
     out.xsph_dv[i, 0] = e * s[0]
     out.xsph_dv[i, 1] = e * s[1]
     out.xsph_dv[i, 2] = e * s[2]
