@@ -8,8 +8,9 @@ way. Keys are clamped to the grid, so a particle outside the domain still gets a
 (edge) cell and the distance test stays exact.
 
 The physics passes do not sweep cells: fill_pairs turns one sweep into a neighbour list
-per particle (int32 indices), which every pass of the step then reads. NeighbourLists keeps them up to date for the solver: keys, sort, lists, the optional skin
-and the reordering of the particle arrays (measurements of the variants: docs/performance.md).
+per particle (int32 indices), which every pass of the step then reads. NeighbourLists keeps
+them up to date for the solver: keys, sort, lists, the optional skin and the reordering of
+the particle arrays (measurements of the variants: docs/physics.md).
 """
 import math
 from typing import NamedTuple

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sph_core.effects import ParticleFields, active_fields, effect_records
+from sph_core.effects import BY_NAME, ParticleFields, active_fields, effect_records
 from sph_core.integrator import drift, kick, stable_dt
 from sph_core.interactions import KernelParams, ParticleArrays, momentum_pass, rates_pass, stress_pass
 from sph_core.kernel import normalisation
@@ -21,8 +21,6 @@ from sph_core.physics.walls.repulsion import Repulsion
 from sph_core.scene import Scene
 from sph_core.sources import Jets
 from sph_core.walls import WallGroups
-
-VARIABLE_VISCOSITY = ("turbulence", "soil", "suspension")  # effects whose mu* varies with the state
 
 
 class Solver:
@@ -50,7 +48,7 @@ class Solver:
         generalised = bool((p.group >= 0).any()) and scene.wall_model == "generalised"
         self.generalised_walls = generalised
         self.no_slip = self.fx.viscosity is not None and generalised
-        variable_mu = any(name in scene.effects for name in VARIABLE_VISCOSITY)
+        variable_mu = any(BY_NAME[name].variable_viscosity for name in scene.effects)
         self.fluid_walls = FluidWalls(scene.dx ** scene.dim) if generalised and (several_rho0 or variable_mu) else None
         self.extrapolated_stress = self.no_slip and scene.wall_stress == "extrapolated"
         # walls take density and strain from the fluid, not from the rates pass; with the

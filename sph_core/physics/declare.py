@@ -85,6 +85,7 @@ class Effect:
     variant_key: str | None = None  # the parameter that chooses a variant, if any
     variants: dict = field(default_factory=dict)  # variant name -> its Variant
     seed: str = ""  # seed equations, or "not in the seed"
+    variable_viscosity: bool = False  # makes mu* vary with the state (walls then take the fluid's)
 
     def build(self, setup: SetUp, params: dict):
         """The effect's record for the kernels."""

@@ -2,15 +2,15 @@
 Marrone & Zhang (2017) size the delta+-SPH shift; not in the seed.
 
 In a shear flow the particles of weakly compressible SPH drift out of a uniform arrangement,
-and the sums of eq. 7 and eq. 3 lose their accuracy with them (docs/physics.md). After each drift every fluid particle is moved a little down the gradient of the particle
-concentration,
+and the sums of eq. 7 and eq. 3 lose their accuracy with them (docs/physics.md). After each
+drift every fluid particle is moved a little down the gradient of the particle concentration,
 
     dr_i = -A h v_ref dt sum_j grad_i W_ij V_j,
 
 A = 2: Sun et al.'s CFL Ma (2 h_s)^2 with h_s = h / 2 the smoothing length (h the support
 radius) and v_ref the scene's reference velocity (c = 10 v_ref). Sun et al.'s anti-clumping
-factor is left out (docs/physics.md). The shift is at most 0.1 dx a step. The sum runs over walls too, so
-fluid keeps its spacing from them. The particle takes the velocity of the flow where it is
+factor is left out (docs/physics.md). The shift is at most 0.1 dx a step. The sum runs over
+walls too, so fluid keeps its spacing from them. The particle takes the velocity of the flow where it is
 shifted to, v_i += (dr_i . grad) v_i (Xu, Stansby & Laurence 2009; Lind et al. 2012), with
 grad v_i = sum_j V_j (v_j - v_i) (x) grad_i W_ij over the velocities the strain rate sees (at
 no-slip walls their mirrored ones); its density is kept. It is off near a free surface

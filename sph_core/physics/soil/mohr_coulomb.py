@@ -70,4 +70,5 @@ EFFECT = Effect(
     "soil", "soil materials (those with a friction_angle) take the Mohr-Coulomb viscosity", None,
     params=(Param("model", "mohr-coulomb", "", "soil law", kind="choice", choices=("mohr-coulomb",)),),
     needs=("viscosity",), check=_check, variant_key="model",
-    variants={"mohr-coulomb": Variant(lambda setup, e: mohr_coulomb_for(setup.scene.materials))}, seed="eq. 14")
+    variants={"mohr-coulomb": Variant(lambda setup, e: mohr_coulomb_for(setup.scene.materials))}, seed="eq. 14",
+    variable_viscosity=True)

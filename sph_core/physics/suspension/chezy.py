@@ -152,4 +152,4 @@ EFFECT = Effect(
             Param("upper", UPPER, "1", "concentration above which the blend is dry", positive=True)),
     needs=("viscosity", "soil"), fields=(Field("conc", 0, CARRIED),), check=_check, variant_key="model",
     variants={"chezy": Variant(lambda setup, e: chezy_for(setup.scene.materials, e["cf"], e["lower"], e["upper"]))},
-    seed="eqs. 15-16")
+    seed="eqs. 15-16", variable_viscosity=True)

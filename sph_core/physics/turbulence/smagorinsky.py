@@ -53,4 +53,5 @@ EFFECT = Effect(
     params=(Param("model", "smagorinsky", "", "closure", kind="choice", choices=("smagorinsky",)),
             Param("cs", CS, "1", "Smagorinsky constant C_S", min=0.0)),
     needs=("viscosity",), variant_key="model",
-    variants={"smagorinsky": Variant(lambda setup, e: smagorinsky_for(e["cs"], setup.h))}, seed="eqs. 8-9")
+    variants={"smagorinsky": Variant(lambda setup, e: smagorinsky_for(e["cs"], setup.h))}, seed="eqs. 8-9",
+    variable_viscosity=True)
