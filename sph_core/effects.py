@@ -36,7 +36,8 @@ TABLE = (
 BY_NAME = {e.name: e for e in TABLE}
 NEEDS = {e.name: e.needs for e in TABLE if e.needs}
 
-# per-particle arrays of the core step (sort_buffer: dead at the sort, so it serves as a buffer)
+# per-particle arrays of the core step, and those dead at the sort (recomputed after it), which
+# serve as the sort's gather buffers
 CORE_FIELDS = (Field("acc", 3, KEPT), Field("drho", 0, KEPT), Field("p"), Field("p_rho2"))
 BOUNDARY_FIELDS = (Field("vel_visc", 3), Field("stress_grad", 18))  # no-slip walls, extrapolated wall stress
 SORT_BUFFERS = ("acc", "p", "p_rho2", "tau_rho2")
