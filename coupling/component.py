@@ -77,8 +77,9 @@ class Component(ABC):
 
     @property
     def time(self) -> float:
-        """Current time [s]; needed by check_advance_time."""
-        raise NotImplementedError(f"{type(self).__name__} does not report its time")
+        """Current time [s], for check_advance_time; a component that calls that check defines it."""
+        raise ComponentError(f"component {self.name!r} ({type(self).__name__}) does not report its time: "
+                             "give it a time property to use check_advance_time")
 
     @property
     def accepts_slopes(self) -> bool:

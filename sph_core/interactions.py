@@ -21,7 +21,6 @@ import math
 
 from numba import njit, prange
 
-from sph_core.bundles import KernelParams, PairLists, ParticleArrays  # noqa: F401  (the passes' bundles)
 
 from sph_core.kernel import dw_dr, w
 from sph_core.neighbours import separation

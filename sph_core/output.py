@@ -9,9 +9,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-# the atomic writers live in sph_core.atomic (shared with sph_core.vtk); imported here for the
-# importers that still name this module
-from sph_core.atomic import atomic_path_write, atomic_write_json, atomic_write_text  # noqa: F401
+from sph_core.atomic import atomic_path_write
 
 
 def write_h5(path: Path, datasets: dict, attrs: dict) -> None:

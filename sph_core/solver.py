@@ -5,7 +5,8 @@ import numpy as np
 
 from sph_core.effects import BY_NAME, ParticleFields, active_fields, effect_records
 from sph_core.integrator import drift, kick, stable_dt
-from sph_core.interactions import KernelParams, ParticleArrays, momentum_pass, rates_pass, stress_pass
+from sph_core.bundles import KernelParams, ParticleArrays
+from sph_core.interactions import momentum_pass, rates_pass, stress_pass
 from sph_core.kernel import normalisation
 from sph_core.neighbours import NeighbourLists, any_outside
 from sph_core.particles import STATE, build_particles, hydrostatic_start

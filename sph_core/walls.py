@@ -136,9 +136,6 @@ class WallGroups:
             raise KeyError(f"no wall group {name!r} (groups: {self.names})")
         return self.names.index(name)
 
-    def pivot(self) -> np.ndarray:
-        return self.pivot0 + self.disp
-
     def motion(self):
         """The groups' rigid motion as the wall passes take it."""
         return GroupMotion(self.group_velocity, self.group_omega, self.pivot0 + self.disp)

@@ -27,7 +27,7 @@ import numpy as np
 from coupling.validation import couette, dambreak, hydrostatic, wave_tank
 from coupling.validation.common import pyplot, save_figure
 from sph_core.cases import A
-from sph_core.output import atomic_write_text
+from sph_core.atomic import atomic_write_text
 
 ROOT = Path(__file__).resolve().parents[2]  # the repository
 FULL = {"hydrostatic": (0.04, 0.02, 0.01), "dambreak": (A / 10, A / 20, A / 40),

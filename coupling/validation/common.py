@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from coupling.report.plotting import pyplot, save_figure  # noqa: F401  (the cases' plotting)
-from sph_core.output import atomic_path_write, atomic_write_json
+from sph_core.atomic import atomic_path_write, atomic_write_json
 
 
 def reference_dir() -> Path:

@@ -31,7 +31,8 @@ from scipy.spatial import cKDTree
 from coupling.validation.common import Stopwatch, pyplot, save_figure
 from sph_core.cases import LOUVAIN_BED, LOUVAIN_EFFECTS, LOUVAIN_WATER, louvain_dict
 from sph_core.kernel import w_array
-from sph_core.output import RunWriter, atomic_write_json
+from sph_core.atomic import atomic_write_json
+from sph_core.output import RunWriter
 from sph_core.physics.body_force.gravity import G
 from sph_core.physics.suspension.chezy import phase_labels
 from sph_core.scene import scene_from_dict

@@ -38,7 +38,8 @@ import numpy as np
 
 from coupling.validation.common import load_run_files, pyplot, reference_dir, save_figure, save_run_files
 from coupling.validation.granular_collapse import REST, collapse, flank_angle
-from sph_core.output import RunWriter, atomic_write_json
+from sph_core.atomic import atomic_write_json
+from sph_core.output import RunWriter
 from sph_core.physics.body_force.gravity import G
 from sph_core.scene import scene_from_dict
 

@@ -34,7 +34,7 @@ import numpy as np
 
 from coupling.cosim import cosim_from_dict, run_cosim
 from coupling.validation.common import Stopwatch, load_run_files, pyplot, save_figure, save_run_files
-from sph_core.output import atomic_write_json
+from sph_core.atomic import atomic_write_json
 from sph_core.schema import SceneError, read_toml
 from waves.dispersion import group_velocity
 from waves.paddle import half_cosine_ramp
