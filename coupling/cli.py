@@ -3,9 +3,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import shlex
 import sys
 from pathlib import Path
 
+from sph_core.interrupt import Interrupted, StopRequest
 from sph_core.schema import SceneError
 
 STUDIES = ("stability", "accuracy")
@@ -34,43 +36,81 @@ def _times(text: str) -> list[float]:
 
 
 def _is_coupled(path: Path) -> bool:
-    import tomllib
+    from sph_core.schema import read_toml
 
+    return "coupling" in read_toml(path)
+
+
+def _spacing(text: str):
+    """--dx: a number, or NAME=NUMBER for one SPH component of a coupled scene."""
+    name, _, value = text.rpartition("=")
     try:
-        return "coupling" in tomllib.loads(path.read_text())
-    except (OSError, tomllib.TOMLDecodeError):
-        return False  # load_scene reports it
+        number = float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--dx = {text!r}: expected a spacing [m], or NAME=SPACING") from None
+    return (name, number) if name else number
+
+
+def _wall_seconds(text: str) -> float:
+    """--checkpoint-every: seconds, or a number with s, min or h."""
+    for unit, factor in (("ms", 1e-3), ("min", 60.0), ("h", 3600.0), ("s", 1.0), ("", 1.0)):
+        if text.endswith(unit):
+            try:
+                value = float(text[: len(text) - len(unit)]) * factor
+            except ValueError:
+                break
+            if value > 0:
+                return value
+            break
+    raise argparse.ArgumentTypeError(f"--checkpoint-every = {text!r}: expected a wall time > 0, e.g. 300, 300s, 5min, 1h")
+
+
+def _set_threads(args) -> None:
+    if args.threads is None:
+        return
+    import numba
+
+    if not 1 <= args.threads <= numba.config.NUMBA_NUM_THREADS:
+        raise SceneError(f"--threads = {args.threads}: must be between 1 and {numba.config.NUMBA_NUM_THREADS} "
+                         "(the cores numba sees)")
+    numba.set_num_threads(args.threads)
 
 
 def cmd_run_coupled(args) -> int:
-    from coupling.cosim import load_cosim, run_cosim
+    from coupling.cosim import cosim_from_dict, run_cosim, with_run_options
+    from sph_core.schema import read_toml
 
-    cosim = load_cosim(args.scene)
+    data = with_run_options(read_toml(args.scene), str(args.scene), until=args.until, dx=args.dx, vtk=args.vtk)
+    cosim = cosim_from_dict(data, str(args.scene), args.scene.parent)
     out = args.out or Path("runs") / args.scene.stem
-    run_cosim(cosim, out=out, progress=not args.quiet)
+    with StopRequest() as stop:
+        run_cosim(cosim, out=out, progress=not args.quiet, max_steps=args.steps, resume=args.resume,
+                  checkpoint_every=args.checkpoint_every, stop=stop)
     summary = json.loads((Path(out) / "run.json").read_text())  # written by run_cosim
     return _print_result(args, summary, lambda r: (
         f"coupled run of {', '.join(r['components'])}: {r['macro_steps']} macro steps "
-        f"to t = {r['sim_time']:.4g} s in {r['wall_s']:.1f} s; output in {out}"))
+        f"to t = {r['sim_time']:.4g} s in {r['wall_s']:.1f} s; {r['status']}; output in {out}"))
 
 
 def cmd_run(args) -> int:
     from sph_core.run import run_scene
     from sph_core.scene import load_scene
 
-    if _is_coupled(args.scene):
-        if args.resume:
-            raise SceneError(f"{args.scene}: --resume: a coupled scene cannot resume yet (its components' "
-                             "states are not checkpointed)")
-        return cmd_run_coupled(args)
-    scene = load_scene(args.scene).with_overrides(dx=args.dx, end_time=args.until, vtk=args.vtk or None)
     if args.steps is not None and args.steps < 1:
         raise SceneError(f"{args.scene}: --steps = {args.steps}: must be >= 1")
+    _set_threads(args)
+    if _is_coupled(args.scene):
+        return cmd_run_coupled(args)
+    if isinstance(args.dx, tuple):
+        raise SceneError(f"{args.scene}: --dx = {args.dx[0]}={args.dx[1]:g}: a plain scene has one spacing; give a number")
+    scene = load_scene(args.scene).with_overrides(dx=args.dx, end_time=args.until, vtk=args.vtk or None)
     out = args.out or Path("runs") / scene.name
-    summary = run_scene(scene, out, max_steps=args.steps, progress=not args.quiet, resume=args.resume)
+    with StopRequest() as stop:
+        summary = run_scene(scene, out, max_steps=args.steps, progress=not args.quiet, resume=args.resume,
+                            checkpoint_every=args.checkpoint_every, stop=stop)
     return _print_result(args, summary, lambda r: (
         f"{r['particles']} particles, {r['steps']} steps to t = {r['sim_time']:.4g} s in {r['wall_s']:.1f} s "
-        f"({r['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s); output in {out}"))
+        f"({r['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s); {r['status']}; output in {out}"))
 
 
 def cmd_validate(args) -> int:
@@ -149,15 +189,21 @@ def parser() -> argparse.ArgumentParser:
 
     r = sub.add_parser("run", help="run a scene (TOML)")
     r.add_argument("scene", type=Path)
-    r.add_argument("--dx", type=float, help="particle spacing [m], overrides the scene")
+    r.add_argument("--dx", type=_spacing, help="particle spacing [m], overrides the scene (a coupled scene: its SPH "
+                   "component's; NAME=SPACING where it has several)")
     r.add_argument("--until", type=float, help="end time [s], overrides the scene")
-    r.add_argument("--steps", type=int, help="stop after this many steps")
+    r.add_argument("--steps", type=int, help="stop after this many steps (a coupled scene: macro steps), "
+                   "with a checkpoint to --resume from")
+    r.add_argument("--threads", type=int, help="numba threads (default: all cores)")
+    r.add_argument("--checkpoint-every", type=_wall_seconds, metavar="WALL_TIME",
+                   help="also write a checkpoint at this wall-time interval, e.g. 300, 5min, 1h (default: the "
+                   "scene's checkpoint_every, else 10min; checkpoints are written at every snapshot too)")
     r.add_argument("--out", type=Path, help="output folder (default runs/<scene name>)")
     r.add_argument("--json", action="store_true", help="print the summary as JSON on the last line")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
-    r.add_argument("--vtk", action="store_true", help="also write snapshots as ParaView files (a plain scene)")
+    r.add_argument("--vtk", action="store_true", help="also write snapshots as ParaView files")
     r.add_argument("--resume", action="store_true", help="go on from the checkpoint that a run of the same scene "
-                   "left in --out at its latest snapshot (a plain scene; --until may extend it)")
+                   "left in --out (--until may extend it)")
     r.set_defaults(handler=cmd_run)
 
     v = sub.add_parser("validate", help="run a validation case against its reference")
@@ -234,6 +280,16 @@ def main(argv=None) -> int:
     except SceneError as e:
         print(f"kolk: error: {e}", file=sys.stderr)
         return 2
+    except Interrupted as e:
+        words = ["kolk", *(sys.argv[1:] if argv is None else argv)]
+        words += [] if args.resume else ["--resume"]
+        words += [] if args.out else ["--out", str(e.out)]
+        print(f"kolk: {e}; checkpoint written; go on with: {shlex.join(words)}", file=sys.stderr)
+        return e.exit_code
+    except KeyboardInterrupt:
+        print("kolk: stopped at once (a second interrupt); --resume goes on from the latest checkpoint",
+              file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -1,11 +1,13 @@
 """The lifecycle every coupled component follows (ship, paddle, SPH, FMU, stand-ins).
 
 initialise -> (set_inputs -> advance -> get_outputs)* -> finalise, with save_state /
-restore_state so a master algorithm can retry a macro step. Data cross between
+restore_state so a master algorithm can retry a macro step, and checkpoint / resume (in place of
+initialise) so a stopped run goes on from a file. Data cross between
 components only by port name; every port declares its unit.
 """
 from __future__ import annotations
 
+import pickle
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from pathlib import Path
@@ -75,6 +77,27 @@ class Component(ABC):
     def finalise(self) -> None:
         """Release resources; the component is not stepped afterwards."""
 
+    def checkpoint(self) -> dict[str, Any]:
+        """The state for a checkpoint file, as {name: array, number or str} (a name may hold "/"),
+        from which resume goes on bit for bit. By default save_state(), pickled: a component whose
+        state pickles needs nothing more; one that cannot says why in checkpoint_problem."""
+        return {"pickled_state": np.frombuffer(pickle.dumps(self.save_state()), dtype=np.uint8)}
+
+    def resume(self, state: dict[str, Any], start_time: float) -> None:
+        """Go on from what checkpoint() gave, in place of initialise (the run began at start_time)."""
+        self.initialise(start_time)
+        try:
+            saved = pickle.loads(np.asarray(state["pickled_state"], dtype=np.uint8).tobytes())
+        except (KeyError, pickle.UnpicklingError, EOFError, AttributeError, ImportError) as e:
+            raise ComponentError(f"component {self.name!r}: the checkpoint holds no state of it "
+                                 f"({type(e).__name__}: {e})") from None
+        self.restore_state(saved)
+
+    def checkpoint_problem(self) -> str | None:
+        """None where checkpoint() works; else why not and what the user can do (said at the start
+        of a run that asks for checkpoints)."""
+        return None
+
     @property
     def time(self) -> float:
         """Current time [s], for check_advance_time; a component that calls that check defines it."""
@@ -93,6 +116,12 @@ class Component(ABC):
 
     def set_output(self, folder: Path) -> None:
         """Folder for the component's own files (e.g. SPH snapshots); by default it writes none."""
+
+    @property
+    def snapshots(self) -> int:
+        """How many snapshots of its own the component has written (set_output); a coupled run
+        writes a checkpoint after each macro step in which this grew."""
+        return 0
 
     def particle_stats(self) -> dict[str, int] | None:
         """{"particles", "steps", "removed"} of a particle solver behind the component, for the

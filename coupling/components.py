@@ -49,9 +49,11 @@ def make_ship(name: str, table: Table, base_dir: Path) -> Component:
 def make_fmu(name: str, table: Table, base_dir: Path) -> Component:
     """FMU-backed ship (coupling.fmu_ship_component). Keys: path (.fmu, relative to the scene file),
     [variables] {port: FMU variable} (default: the names of kolk's exported ship FMU),
-    [parameters] {FMU parameter: start value}, power_switch (Boolean input; "" for none)."""
+    [parameters] {FMU parameter: start value, of the variable's type; kolk's ship FMU takes the
+    values the native ship does}, power_switch (Boolean input; "" for none)."""
     from coupling.fmu_ship_component import POWER_SWITCH, SHIP_FMU_MAPPING, FmuShip
     from ship_dynamics.errors import FmuError
+    from ship_dynamics.fmu_check import open_model_description
 
     path = Path(table.string("path"))
     path = path if path.is_absolute() else base_dir / path
@@ -60,22 +62,66 @@ def make_fmu(name: str, table: Table, base_dir: Path) -> Component:
     if variables is not None:
         mapping = {port: variables.string(port) for port in list(variables.data)}
         variables.done()
-    parameters = {}
     given = table.table("parameters", None)
-    if given is not None:
-        for key, value in given.data.items():
-            if isinstance(value, bool):
-                parameters[key] = given.boolean(key)
-            elif isinstance(value, int):
-                parameters[key] = given.integer(key)
-            else:
-                parameters[key] = given.number(key)
-        given.done()
     switch = table.string("power_switch", POWER_SWITCH) or None
     try:
+        parameters = {} if given is None else _fmu_parameters(given, open_model_description(path))
         return FmuShip(path, mapping, parameters, switch, name=name)
     except (ComponentError, FmuError) as e:  # a misfit FMU (FmuCheckError) is a scene error too
         raise table.fail("path", str(path), _one_line(e)) from None
+
+
+_FMU_INTEGERS = ("Integer", "Enumeration", "Int32")  # FMI types FmuShip sets as 32-bit integers
+_KOLK_SCHEDULE = ("thruster_power", "power_ramp_time")  # kolk ship FMU parameters beyond ShipParameters [W, s]
+
+
+def _fmu_parameters(given: Table, md) -> dict:
+    """The [parameters] table, each value read as its FMU variable's type, and for kolk's own ship
+    FMU checked as the native ship checks it."""
+    from ship_dynamics.fmu_export import MODEL_IDENTIFIER
+
+    variables = {v.name: v for v in md.modelVariables}
+    settable = sorted(n for n, v in variables.items() if v.causality in ("parameter", "structuralParameter"))
+    kolk = md.coSimulation is not None and md.coSimulation.modelIdentifier == MODEL_IDENTIFIER
+    out = {}
+    for key in list(given.data):
+        var = variables.get(key)
+        if var is None or var.name not in settable:
+            why = ("the FMU has no such variable" if var is None
+                   else f"the FMU's {key} is of causality {var.causality!r}")
+            raise given.fail(key, given.raw(key), f"{why}, not a parameter (its parameters: {', '.join(settable)})")
+        out[key] = _fmu_value(given, key, var.type)
+        if kolk:
+            _check_ship_value(given, key, out[key])
+    given.done()
+    return out
+
+
+def _fmu_value(given: Table, key: str, fmi_type: str) -> float | int | bool:
+    from ship_dynamics.fmu_check import REAL_TYPES
+
+    try:
+        if fmi_type in REAL_TYPES:
+            return given.number(key)
+        if fmi_type == "Boolean":
+            return given.boolean(key)
+        if fmi_type in _FMU_INTEGERS:
+            return given.integer(key, min=-2 ** 31, max=2 ** 31 - 1)
+    except SceneError as e:
+        raise SceneError(f"{e} (the FMU's {key} is {fmi_type})") from None
+    raise given.fail(key, given.raw(key), f"the FMU's {key} is of type {fmi_type}, which a scene cannot set")
+
+
+def _check_ship_value(given: Table, key: str, value) -> None:
+    """A value for kolk's ship FMU: what ShipParameters accepts, or >= 0 for the power schedule."""
+    from ship_dynamics.parameters import ShipParameters, parameter_problem
+
+    if key in {f.name for f in dataclasses.fields(ShipParameters)}:
+        problem = parameter_problem(key, value)
+    else:
+        problem = "must be >= 0" if key in _KOLK_SCHEDULE and not value >= 0.0 else None
+    if problem is not None:
+        raise given.fail(key, given.data[key], f"{problem} (a parameter of kolk's ship model)")
 
 
 def make_paddle(name: str, table: Table, base_dir: Path) -> Component:

@@ -32,8 +32,11 @@ from tqdm import tqdm
 from coupling.component import Component
 from coupling.components import build_component
 from coupling.connections import Connection, Probe, parse_connections, parse_records
-from coupling.master import INPUT_MODES, ORDERS, Master, MasterSettings, SignalRecord
-from sph_core.atomic import atomic_write_json
+from coupling.checkpoint import CHECKPOINT, fingerprint, read_cosim_checkpoint, write_cosim_checkpoint
+from coupling.master import INPUT_MODES, ORDERS, Master, MasterSettings, MasterState, SignalRecord
+from sph_core.atomic import atomic_write_json, remove_temporaries
+from sph_core.checkpoint import CheckpointClock, stopped_status
+from sph_core.interrupt import Interrupted, failure_status
 from sph_core.output import write_h5
 from sph_core.runlog import RunLog, peak_rss_bytes
 from sph_core.schema import SceneError, Table, read_toml
@@ -57,6 +60,8 @@ class CoSim:
     connections: list[Connection]
     description: str = ""
     records: list[Probe] = field(default_factory=list)
+    fingerprint: str = ""  # of what the steps depend on (coupling.checkpoint.fingerprint)
+    checkpoint_every: float | None = None  # [coupling] checkpoint_every [s of wall time]; None: not set
 
     @property
     def end_time(self) -> float:
@@ -94,13 +99,48 @@ def cosim_from_dict(data: Mapping, source: str = "<scene>", base_dir: str | Path
         raise SceneError(f"{source}: components: at least one [components.<name>] table is needed")
     settings = _settings(coupling, names)
     record = coupling.raw("record", [])
+    every = coupling.number("checkpoint_every", None, positive=True)
     coupling.done()
     components = {n: build_component(n, tables.table(n), Path(base_dir)) for n in names}
     tables.done()
     connections = parse_connections(root.raw("connections", []), components, source)
     records = parse_records(record, components, source)
     root.done()
-    return CoSim(name, source, settings, components, connections, description, records)
+    return CoSim(name, source, settings, components, connections, description, records, fingerprint(data), every)
+
+
+def with_run_options(data: Mapping, source: str, until: float | None = None, dx=None, vtk: bool = False) -> dict:
+    """The parsed coupled scene with `kolk run`'s options applied: --until as [coupling] end_time,
+    --dx (a number, or (component, number)) and --vtk on its SPH components. An option that
+    cannot apply is a one-line SceneError naming it."""
+    data = {**data, "coupling": dict(data.get("coupling", {})),
+            "components": {k: dict(v) if isinstance(v, Mapping) else v for k, v in dict(data.get("components", {})).items()}}
+    sph = [name for name, table in data["components"].items() if isinstance(table, Mapping) and table.get("type") == "sph"]
+    if until is not None:
+        H, start = data["coupling"].get("macro_step"), data["coupling"].get("start_time", DEFAULT_START_TIME)
+        if isinstance(H, (int, float)) and isinstance(start, (int, float)) and H > 0 and until > start:
+            steps = round((until - start) / H)
+            if abs(steps * H - (until - start)) > _WHOLE_STEPS * max(1.0, abs(until)):
+                raise SceneError(f"{source}: --until = {until:g}: must be start_time = {start:g} s plus a whole "
+                                 f"number of macro steps of {H:g} s")
+        data["coupling"]["end_time"] = until
+    if dx is not None:
+        name, value = dx if isinstance(dx, tuple) else (None, dx)
+        if not sph:
+            raise SceneError(f"{source}: --dx: the scene has no SPH component (components: {', '.join(data['components'])})")
+        if name is None and len(sph) > 1:
+            raise SceneError(f"{source}: --dx = {value:g}: the scene has SPH components {', '.join(sph)}; "
+                             "say which, e.g. --dx NAME=VALUE")
+        if name is not None and name not in sph:
+            raise SceneError(f"{source}: --dx = {name}={value:g}: no SPH component {name!r} (SPH components: "
+                             f"{', '.join(sph) or 'none'})")
+        data["components"][name or sph[0]]["dx"] = value
+    if vtk:
+        if not sph:
+            raise SceneError(f"{source}: --vtk: the scene has no SPH component to write ParaView files of")
+        for name in sph:
+            data["components"][name]["vtk"] = True
+    return data
 
 
 def load_cosim(scene: str | Path | Mapping) -> CoSim:
@@ -120,36 +160,100 @@ def write_signals(path: Path, cosim: CoSim, record: SignalRecord) -> None:
     write_h5(path, record.arrays(), attrs)
 
 
-def run_cosim(cosim: CoSim, out: str | Path | None = None, progress: bool = False) -> dict[str, np.ndarray]:
+def _particle_stats(cosim: CoSim) -> list[dict]:
+    return [x for x in (c.particle_stats() for c in cosim.components.values()) if x is not None]
+
+
+def checkpoint_plan(cosim: CoSim, out, every: float | None) -> tuple[bool, str | None]:
+    """(whether the run writes checkpoints, a warning to give): a run with an output folder
+    does, unless a component cannot (then a warning, or, where checkpoints were asked for
+    with `every` or the scene's checkpoint_every, a SceneError naming it)."""
+    if out is None:
+        return False, None
+    problems = [p for p in (c.checkpoint_problem() for c in cosim.components.values()) if p]
+    if not problems:
+        return True, None
+    if every is not None or cosim.checkpoint_every is not None:
+        raise SceneError(f"{cosim.source}: checkpoints asked for, but {problems[0]}")
+    return False, f"{problems[0]}; this run writes no checkpoints"
+
+
+def run_cosim(cosim: CoSim, out: str | Path | None = None, progress: bool = False, *,
+              max_steps: int | None = None, resume: bool = False, checkpoint_every: float | None = None,
+              stop=None) -> dict[str, np.ndarray]:
     """Run the coupled scene; return {"time": ..., label: ...}. With `out`, write <out>/timeseries.h5,
     <out>/run.log and <out>/run.json, also when the run fails part way (what was exchanged until
     then), and give every component the folder <out>/<name> for its own files (Component.set_output:
-    SPH snapshots). progress: a bar on stderr."""
+    SPH snapshots). progress: a bar on stderr. Take at most max_steps macro steps.
+
+    Checkpoints (<out>/checkpoint.h5, coupling.checkpoint): after each macro step in which a
+    component wrote a snapshot, every checkpoint_every wall seconds (default: the scene's, else
+    sph_core.checkpoint.CHECKPOINT_EVERY_S), at the end, after max_steps and when stop() turns
+    true (sph_core.interrupt.StopRequest; Interrupted is raised then). With `resume` the run goes
+    on from the checkpoint, bit for bit as if it had not stopped; end_time may have grown."""
     record = SignalRecord([*cosim.connections, *cosim.records])
     s = cosim.settings
+    checkpoints, warning = checkpoint_plan(cosim, out, checkpoint_every)
+    path = None if out is None else Path(out) / CHECKPOINT
+    if resume and not (path is not None and path.is_file()):
+        raise SceneError(f"{out}: --resume: no {CHECKPOINT} there (a coupled run writes it at each snapshot)")
     log = None
     if out is not None:
-        log = RunLog(out, cosim.source)
+        remove_temporaries(Path(out))
         for name, component in cosim.components.items():
             component.set_output(Path(out) / name)
+    start = read_cosim_checkpoint(path, cosim, record) if resume else None
+    if out is not None:
+        log = RunLog(out, cosim.source, append=resume)
+        if warning:
+            print(f"kolk: warning: {warning}", file=sys.stderr)
+            log.info("warning: %s", warning)
     bar = tqdm(total=cosim.end_time - s.start_time, unit="s", disable=not progress, file=sys.stderr,
                mininterval=0.5, bar_format="{l_bar}{bar}| {n:.4g}/{total:.4g} s [{elapsed}<{remaining}]")
     t0 = time.perf_counter()
     summary = {"scene": cosim.name, "source": cosim.source, "components": sorted(cosim.components),
-               "macro_step": s.macro_step, "status": "running"}
+               "macro_step": s.macro_step, "status": "running", "checkpoints": checkpoints}
+    if start is not None:
+        summary["resumed_from"] = s.time(start.n)
+        log.info("resumed from %s at t = %.6g s, macro step %d", path, s.time(start.n), start.n)
+        bar.update(s.time(start.n) - s.start_time)
     every = max(1, s.steps // LOG_LINES)
+    steps0 = sum(x["steps"] for x in _particle_stats(cosim))  # of earlier runs, when resumed
+    clock = CheckpointClock(checkpoint_every if checkpoint_every is not None else cosim.checkpoint_every)
+    first = 0 if start is None else start.n
+    last = MasterState(first, {}, None)
+    seen = {name: c.snapshots for name, c in cosim.components.items()}
+    halt = False  # stop() as seen after the latest macro step, whose state the checkpoint holds
 
-    def on_step(t: float) -> None:
+    def save(state: MasterState) -> None:
+        write_signals(Path(out) / SIGNALS_FILE, cosim, record)
+        write_cosim_checkpoint(path, cosim, state, record)
+        clock.mark()
+
+    def on_step(state: MasterState) -> None:
+        nonlocal halt, last
+        last = state
+        t = s.time(state.n)
         bar.update(t - s.start_time - bar.n)
-        k = round((t - s.start_time) / s.macro_step)
-        if log is not None and k % every == 0:
-            log.info("t = %.6g s, macro step %d of %d, wall %.1f s", t, k, s.steps, time.perf_counter() - t0)
+        if log is not None and state.n % every == 0:
+            log.info("t = %.6g s, macro step %d of %d, wall %.1f s", t, state.n, s.steps, time.perf_counter() - t0)
+        halt = stop is not None and stop()
+        ending = halt or state.n == s.steps or (max_steps is not None and state.n - first >= max_steps)
+        grew = any(c.snapshots != seen[name] for name, c in cosim.components.items())
+        seen.update({name: c.snapshots for name, c in cosim.components.items()})
+        if checkpoints and (ending or grew or clock.due()):
+            save(state)
 
     try:
-        Master(cosim.components, cosim.connections, s, cosim.records).run(record, on_step=on_step)
-        summary["status"] = "finished"
+        Master(cosim.components, cosim.connections, s, cosim.records).run(
+            record, on_step=on_step, start=start, max_steps=max_steps, stop=lambda: halt)
+        t_last = s.time(last.n)
+        if halt:
+            raise Interrupted(getattr(stop, "signum", None), t_last, out)
+        summary["status"] = "finished" if last.n == s.steps else stopped_status(
+            t_last, f"after {last.n - first} macro steps (--steps)")
     except BaseException as e:
-        summary["status"] = f"failed: {type(e).__name__}: {e}"
+        summary["status"] = failure_status(e, s.time(last.n))
         raise
     finally:
         bar.close()
@@ -158,9 +262,9 @@ def run_cosim(cosim: CoSim, out: str | Path | None = None, progress: bool = Fals
             times = record.arrays()["time"]
             summary.update(macro_steps=int(times.size - 1), sim_time=float(times[-1]) if times.size else s.start_time,
                            wall_s=time.perf_counter() - t0, peak_rss_bytes=peak_rss_bytes(), out=str(out))
-            stats = [x for x in (c.particle_stats() for c in cosim.components.values()) if x is not None]
-            if stats:  # the particle components' size and steps
-                n, steps = sum(x["particles"] for x in stats), sum(x["steps"] for x in stats)
+            stats = _particle_stats(cosim)
+            if stats:  # the particle components' size and steps (of this run)
+                n, steps = sum(x["particles"] for x in stats), sum(x["steps"] for x in stats) - steps0
                 summary.update(particles=n, steps=steps, particle_steps_per_s=n * steps / max(summary["wall_s"], 1e-9),
                                particles_removed=sum(x["removed"] for x in stats))
             atomic_write_json(Path(out) / "run.json", summary)

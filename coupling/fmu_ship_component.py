@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 import fmpy
+import numpy as np
 
 from coupling.component import Component, ComponentError, Port, Value
 from coupling.ship_component import SHIP_PORTS, finite_input
@@ -85,6 +86,7 @@ class FmuShip(Component):
         self._parameter_vars = [(variables[n], value) for n, value in self.parameters.items()]
         self._switch_vr = variables[self.power_switch].valueReference if self.power_switch else None
         self.can_save_state = bool(self.model_description.coSimulation.canGetAndSetFMUstate)
+        self.can_serialize = self.can_save_state and bool(self.model_description.coSimulation.canSerializeFMUstate)
 
         self._slave: FmiSlave | None = None
         self._unzip_dir: str | None = None
@@ -202,6 +204,37 @@ class FmuShip(Component):
         except FmiCallError as e:
             raise self._fail("setting the FMU state", e) from None
         self._time, self._power_fed = state.time, state.power_fed
+
+    def checkpoint_problem(self) -> str | None:
+        if self.can_serialize:
+            return None
+        return (f"component {self.name!r}, FMU file {self.path}: the FMU cannot serialize its state "
+                "(canSerializeFMUstate is not true), so the run cannot be resumed from a checkpoint; "
+                "export it with state serialization (`kolk fmu export` does) or run it through in one go")
+
+    def checkpoint(self) -> dict:
+        """The FMU's state serialized by FMI (fmi2SerializeFMUstate / fmi3SerializeFMUState)."""
+        problem = self.checkpoint_problem()
+        if problem:
+            raise ComponentError(problem)
+        saved = self.save_state()
+        try:
+            data = saved.instance.serialize_state(saved.handle)
+        except FmiCallError as e:
+            raise self._fail("serializing the FMU state", e) from None
+        return {"fmu_state": np.frombuffer(data, dtype=np.uint8), "time": self._time,
+                "power_fed": int(self._power_fed)}
+
+    def resume(self, state: dict, start_time: float) -> None:
+        self.initialise(start_time)
+        slave = self._running()
+        try:
+            handle = slave.deserialize_state(np.asarray(state["fmu_state"], dtype=np.uint8).tobytes())
+            slave.set_state(handle)
+            slave.free_state(handle)
+        except FmiCallError as e:
+            raise self._fail("restoring the serialized FMU state", e) from None
+        self._time, self._power_fed = float(state["time"]), bool(state["power_fed"])
 
     def finalise(self) -> None:
         slave, self._slave = self._slave, None

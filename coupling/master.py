@@ -61,6 +61,16 @@ class MasterSettings:
         return self.start_time + n * self.macro_step
 
 
+@dataclass(frozen=True)
+class MasterState:
+    """Where the master stands after n macro steps: the values exchanged at t_n (now) and at
+    t_(n-1) (before; None at the start), from which it feeds the inputs of the next step."""
+
+    n: int
+    now: Mapping[str, Value]
+    before: Mapping[str, Value] | None
+
+
 @dataclass
 class SignalRecord:
     """Every connection's (and probe's) value at each exchange time; also kept when a run fails part way."""
@@ -73,6 +83,11 @@ class SignalRecord:
         self.times.append(t)
         for c in self.connections:
             self.values.setdefault(c.label, []).append(exchanged[c.label])
+
+    def restore(self, arrays: Mapping[str, np.ndarray]) -> None:
+        """The record as arrays() gave it."""
+        self.times = [float(t) for t in np.atleast_1d(arrays["time"])]
+        self.values = {c.label: list(np.asarray(arrays[c.label], dtype=np.float64)) for c in self.connections}
 
     def arrays(self) -> dict[str, np.ndarray]:
         """{"time": (n,), label: (n,) or (n, size)} as float64 arrays."""
@@ -148,26 +163,33 @@ class Master:
         else:
             component.set_inputs({port: start + 0.5 * H * slope for port, (start, slope) in lines.items()})
 
-    def run(self, record: SignalRecord, on_step=None) -> SignalRecord:
-        """Initialise, take settings.steps macro steps, finalise; record every exchange in `record`;
-        on_step(t), if given, after each macro step."""
+    def run(self, record: SignalRecord, on_step=None, start: MasterState | None = None,
+            max_steps: int | None = None, stop=None) -> MasterState:
+        """Initialise, take the macro steps up to settings.steps, finalise; record every exchange in
+        `record`; on_step(state), if given, after each macro step. With `start` (a state on_step
+        was given, the components resumed to it) go on from there instead of initialising. Take
+        at most max_steps steps, and none once stop() is true. Returns the state reached."""
         s = self.settings
         try:
-            now = self._initial_exchange(s.start_time)
-            before = None
-            record.append(s.start_time, now)
-            for n in range(s.steps):
-                t = s.time(n)
+            if start is None:
+                now = self._initial_exchange(s.start_time)
+                record.append(s.start_time, now)
+                start = MasterState(0, now, None)
+            state = start
+            for n in range(start.n, s.steps):
+                if (max_steps is not None and n - start.n >= max_steps) or (stop is not None and stop()):
+                    break
+                now, before, t = state.now, state.before, s.time(n)
                 new: dict[str, Value] = {}
                 for name in s.sequence:
                     self._feed(name, now, before, new)
                     self.components[name].advance(t, s.macro_step)
                     new.update(read_outputs(self.components[name], self._from[name], t + s.macro_step))
-                before, now = now, new
-                record.append(s.time(n + 1), now)
+                state = MasterState(n + 1, new, now)
+                record.append(s.time(n + 1), new)
                 if on_step is not None:
-                    on_step(s.time(n + 1))
+                    on_step(state)
         finally:
             for name in s.sequence:
                 self.components[name].finalise()
-        return record
+        return state

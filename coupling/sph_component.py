@@ -14,7 +14,7 @@ the section stands for. advance() subcycles with the solver's own time step and
 lands exactly on t + H. Inputs are held over the macro step, or, after set_input_slopes (the
 master's inputs = "extrapolate"), follow u(t) + slope (t' - t) at the middle of each sub-step
 t' (the midpoint rule: second order in the sub-step). With set_output(folder) (run_cosim
-calls it with <out>/<name>), particle snapshots go there at the scene's [output]
+calls it with <out>/<name>), particle snapshots go there at the start, at the scene's [output]
 snapshot_interval (at the macro step that reaches it) and at the end.
 """
 from __future__ import annotations
@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from coupling.component import Component, ComponentError, Port
+from sph_core.checkpoint import restore_solver, solver_tree, subtree
 from sph_core.monitors import UNITS, Monitors
 from sph_core.output import RunWriter
 
@@ -65,8 +66,29 @@ class SPHComponent(Component):
 
     def set_output(self, folder: Path) -> None:
         self._writer = RunWriter(folder, self.solver.scene.name)
-        self._writer.snapshot(self.solver)
-        self._next_snapshot = self.solver.t + (self.solver.scene.snapshot_interval or math.inf)
+
+    def initialise(self, t0: float) -> None:
+        if self._writer is not None:
+            self._writer.snapshot(self.solver)
+            self._next_snapshot = self.solver.t + (self.solver.scene.snapshot_interval or math.inf)
+
+    @property
+    def snapshots(self) -> int:
+        return 0 if self._writer is None else self._writer.n_snapshots
+
+    def checkpoint(self) -> dict:
+        """The solver's state (sph_core.checkpoint.solver_tree) and the snapshot writer's."""
+        tree = {f"solver/{k}": v for k, v in solver_tree(self.solver).items()}
+        if self._writer is not None:
+            tree.update({f"writer/{k}": np.asarray(v, dtype=float) for k, v in self._writer.records().items()})
+            tree["next_snapshot"] = self._next_snapshot
+        return tree
+
+    def resume(self, state: dict, start_time: float) -> None:
+        restore_solver(self.solver, subtree(state, "solver"), f"checkpoint of component {self.name!r}")
+        if self._writer is not None:
+            self._writer.restore(subtree(state, "writer"))
+            self._next_snapshot = state["next_snapshot"]
 
     def ports(self) -> list[Port]:
         return list(self._ports)
@@ -147,7 +169,8 @@ class SPHComponent(Component):
 
 def make_sph(name: str, table, base_dir: Path) -> SPHComponent:
     """[components.<name>] type = "sph": scene (SPH TOML, relative to the coupled scene),
-    span [m] (2D: out-of-plane length the section stands for), dx [m] (optional override)."""
+    span [m] (2D: out-of-plane length the section stands for), dx [m] (optional override),
+    vtk (also write the snapshots as ParaView files; default: the SPH scene's [output] vtk)."""
     from sph_core.scene import load_scene
     from sph_core.solver import Solver
 
@@ -155,5 +178,6 @@ def make_sph(name: str, table, base_dir: Path) -> SPHComponent:
     path = path if path.is_absolute() else base_dir / path
     span = table.number("span", 1.0, positive=True)
     dx = table.number("dx", None, positive=True)
-    scene = load_scene(path).with_overrides(dx=dx)
+    vtk = table.boolean("vtk", False)
+    scene = load_scene(path).with_overrides(dx=dx, vtk=vtk or None)
     return SPHComponent(Solver(scene), name=name, span=span)

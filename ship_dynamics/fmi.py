@@ -136,6 +136,12 @@ class FmiSlave:
     def set_state(self, state: Any) -> None:
         self._call("setFMUState" if self.version == 3 else "setFMUstate", state)
 
+    def serialize_state(self, state: Any) -> bytes:
+        return self._call("serializeFMUState" if self.version == 3 else "serializeFMUstate", state)
+
+    def deserialize_state(self, data: bytes) -> Any:
+        return self._call("deserializeFMUState" if self.version == 3 else "deSerializeFMUstate", data)
+
     def free_state(self, state: Any) -> None:
         if self._alive:
             self._call("freeFMUState" if self.version == 3 else "freeFMUstate", state)

@@ -1,15 +1,18 @@
 """Checks an FMU's modelDescription before a run, so a misfit fails early with a clear message.
 
-check_fmu verifies that the file exists and is an FMU (a zip with modelDescription.xml), that it is
+check_fmu verifies that the file exists and is an undamaged FMU (a zip whose members pass their CRC
+checks, with a modelDescription.xml whose root is fmiModelDescription), that it is
 FMI 2.0 or 3.0 and supports co-simulation, that each expected variable exists with the right
 causality and type, that declared units agree, and that it has a binary for this platform.
 """
 from __future__ import annotations
 
 import zipfile
+import zlib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable
+from xml.etree import ElementTree
 
 import fmpy
 from fmpy.model_description import ModelDescription, read_model_description
@@ -33,19 +36,66 @@ class ExpectedVariable:
 
 
 def open_model_description(path: str | Path) -> ModelDescription:
-    """Read the modelDescription of an FMU file, raising FmuCheckError if it is missing or no FMU."""
+    """Read the modelDescription of an FMU file, raising FmuCheckError if it is missing, damaged or no FMU."""
     path = Path(path)
     if not path.is_file():
         raise FmuCheckError(f"FMU file {path}: " + ("is not a file" if path.exists() else "does not exist"))
-    if not zipfile.is_zipfile(path):
-        raise FmuCheckError(f"FMU file {path}: is not an FMU (not a zip archive)")
-    with zipfile.ZipFile(path) as archive:
-        if "modelDescription.xml" not in archive.namelist():
-            raise FmuCheckError(f"FMU file {path}: is not an FMU (the zip archive has no modelDescription.xml)")
+    _check_root(path, _read_archive(path))
     try:
         return read_model_description(str(path), validate=True)
     except Exception as e:  # FMPy raises ValidationError, lxml errors, or plain exceptions
-        raise FmuCheckError(f"FMU file {path}: modelDescription.xml is not valid: {e}") from None
+        raise FmuCheckError(f"FMU file {path}: modelDescription.xml is not valid: {_one_line(e)}") from None
+
+
+def _one_line(error: Exception, most: int = 3) -> str:
+    """The message of error on one line: its first `most` lines joined, and how many there were."""
+    lines = [line.strip(" -") for line in str(error).splitlines() if line.strip(" -")]
+    more = f" ({len(lines)} lines in all)" if len(lines) > most else ""
+    return "; ".join(lines[:most]).replace(":; ", ": ") + more
+
+
+def _read_archive(path: Path) -> bytes:
+    """modelDescription.xml of the FMU at path, once every member of the archive passes its CRC check."""
+    if not zipfile.is_zipfile(path):
+        raise FmuCheckError(f"FMU file {path}: is not an FMU (not a zip archive)")
+    try:
+        with zipfile.ZipFile(path) as archive:
+            if "modelDescription.xml" not in archive.namelist():
+                raise FmuCheckError(f"FMU file {path}: is not an FMU (the zip archive has no modelDescription.xml)")
+            for info in archive.infolist():
+                _read_member(path, archive, info)
+            return archive.read("modelDescription.xml")
+    except FmuCheckError:
+        raise
+    except (zipfile.BadZipFile, zlib.error, EOFError, OSError, RuntimeError, NotImplementedError) as e:
+        raise FmuCheckError(f"FMU file {path}: is damaged (its zip archive cannot be read: {_one_line(e)})") from None
+
+
+def _read_member(path: Path, archive: zipfile.ZipFile, info: zipfile.ZipInfo) -> None:
+    """Read one member through, so that its CRC is checked."""
+    try:
+        with archive.open(info) as member:
+            while member.read(1 << 20):
+                pass
+    except (zipfile.BadZipFile, zlib.error, EOFError) as e:
+        raise FmuCheckError(f"FMU file {path}: is damaged: its member {info.filename} cannot be read "
+                            f"({_one_line(e)})") from None
+
+
+def _check_root(path: Path, xml: bytes) -> None:
+    """modelDescription.xml is XML whose root is an fmiModelDescription with fmiVersion and modelName."""
+    try:
+        root = ElementTree.fromstring(xml)
+    except ElementTree.ParseError as e:
+        raise FmuCheckError(f"FMU file {path}: modelDescription.xml is not XML: {e}") from None
+    tag = root.tag.rsplit("}", 1)[-1]
+    if tag != "fmiModelDescription":
+        raise FmuCheckError(f"FMU file {path}: modelDescription.xml is not an FMI model description "
+                            f"(its root element is <{tag}>, expected <fmiModelDescription>)")
+    missing = [name for name in ("fmiVersion", "modelName") if name not in root.attrib]
+    if missing:
+        raise FmuCheckError(f"FMU file {path}: modelDescription.xml: <fmiModelDescription> lacks the "
+                            f"attribute(s) {', '.join(missing)}")
 
 
 def declared_unit(variable) -> str | None:

@@ -66,7 +66,8 @@ def export_ship_fmu(
         path_before = list(sys.path)
         try:
             built = FmuBuilder.build_FMU(
-                script, dest=path, project_files=[package, start_file], canGetAndSetFMUstate=True
+                script, dest=path, project_files=[package, start_file], canGetAndSetFMUstate=True,
+                canSerializeFMUstate=True
             )
         finally:
             # the builder imports the slave from the staging folder; leave no trace of it behind

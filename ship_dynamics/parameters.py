@@ -25,17 +25,23 @@ class ShipParameters:
     def __post_init__(self) -> None:
         for f in fields(self):
             value = getattr(self, f.name)
-            if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value):
-                raise ValueError(f"ShipParameters.{f.name} must be a finite number, got {value!r}")
-            if f.name != "section_scale" and value <= 0.0:
-                raise ValueError(f"ShipParameters.{f.name} must be positive, got {value!r}")
-            if f.name == "section_scale" and value < 0.0:
-                raise ValueError(f"ShipParameters.section_scale must not be negative, got {value!r}")
+            problem = parameter_problem(f.name, value)
+            if problem is not None:
+                raise ValueError(f"ShipParameters.{f.name} {problem}, got {value!r}")
 
     @property
     def total_mass(self) -> float:
         """M_s + M_h, the mass that eq. 21 accelerates [kg]."""
         return self.ship_mass + self.added_mass
+
+
+def parameter_problem(name: str, value: object) -> str | None:
+    """Why `value` cannot be the ShipParameters field `name` ("must be positive"), or None if it can."""
+    if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value):
+        return "must be a finite number"
+    if name == "section_scale":
+        return "must not be negative" if value < 0.0 else None
+    return "must be positive" if value <= 0.0 else None
 
 
 PARAMETER_UNITS = {

@@ -7,10 +7,20 @@ import os
 from pathlib import Path
 
 
+TMP = ".tmp"  # infix of the temporary files
+
+
+def remove_temporaries(folder: Path) -> None:
+    """Remove what writers killed half way left under `folder` (their temporary files)."""
+    for tmp in Path(folder).rglob(f".*{TMP}*"):
+        if tmp.is_file():
+            tmp.unlink()
+
+
 def atomic_path_write(path: Path, write) -> None:
     """Call write(tmp_path), then rename tmp_path onto path."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")  # the suffix kept for writers that read it
+    tmp = path.with_name(f".{path.stem}{TMP}{path.suffix}")  # the suffix kept for writers that read it
     write(tmp)
     os.replace(tmp, path)
 

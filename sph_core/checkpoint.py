@@ -2,21 +2,26 @@
 written atomically, so a long run that is stopped goes on from where it was, bit for bit (on
 any number of threads). A checkpoint names the scene it was written for (a fingerprint of
 everything but the end time, the file name, the output settings and the neighbour-list skin):
-restoring it into another scene is an error, not a silent mix."""
+restoring it into another scene is an error, not a silent mix.
+
+On disk a checkpoint is a flat tree: names with "/" -> arrays, numbers or strings, each one
+dataset (write_tree, read_tree); a coupled run's checkpoint holds one subtree per component."""
 from __future__ import annotations
 
 import hashlib
+import time
 from dataclasses import fields
 from pathlib import Path
 
 import h5py
 import numpy as np
 
-from sph_core.output import write_h5
+from sph_core.atomic import atomic_path_write
 from sph_core.scene import Scene
 from sph_core.schema import SceneError
 
 SCALARS = ("t", "steps", "removed", "last_reorder")
+CHECKPOINT_EVERY_S = 600.0  # default wall-clock interval between checkpoints [s]
 
 
 # fields that do not change the model: set to these values (end time, file, output) or left out
@@ -33,28 +38,85 @@ def fingerprint(scene: Scene) -> str:
     return hashlib.sha256(f"Scene({body})".encode()).hexdigest()
 
 
+class CheckpointClock:
+    """Whether `every` wall seconds (default CHECKPOINT_EVERY_S) have passed since mark()."""
+
+    def __init__(self, every: float | None = None) -> None:
+        self.every = CHECKPOINT_EVERY_S if every is None else every
+        self.mark()
+
+    def mark(self) -> None:
+        self._last = time.monotonic()
+
+    def due(self) -> bool:
+        return time.monotonic() - self._last >= self.every
+
+
+def stopped_status(t: float, why: str) -> str:
+    """run.json's status of a run that stopped before its end time, its checkpoint written."""
+    return f"stopped at t = {t:.6g} s {why}; --resume goes on"
+
+
+def write_tree(path: Path, tree: dict) -> None:
+    """{name: array, number or str} to an HDF5 file, one dataset each (a name may hold "/"), atomically."""
+    def write(p):
+        with h5py.File(p, "w") as f:
+            for name, value in tree.items():
+                f.create_dataset(name, data=value)
+    atomic_path_write(Path(path), write)
+
+
+def read_tree(path: Path) -> dict:
+    """What write_tree wrote: arrays as arrays, 0-d numbers as Python numbers, strings as str.
+    A missing, truncated or foreign file is a one-line SceneError."""
+    tree = {}
+
+    def take(name, x):
+        if isinstance(x, h5py.Dataset):
+            tree[name] = x.asstr()[()] if h5py.check_string_dtype(x.dtype) else (
+                x[()].item() if x.shape == () else x[()])
+    try:
+        with h5py.File(path, "r") as f:
+            f.visititems(take)
+    except (OSError, ValueError) as e:
+        raise SceneError(f"{path}: not a readable checkpoint (truncated or damaged?): {e}") from None
+    return tree
+
+
+def subtree(tree: dict, prefix: str) -> dict:
+    """The entries of `tree` under prefix/, with the prefix taken off their names."""
+    n = len(prefix) + 1
+    return {k[n:]: v for k, v in tree.items() if k.startswith(prefix + "/")}
+
+
+def solver_tree(solver) -> dict:
+    """The solver's state (save_state) and its scene's fingerprint, for write_tree."""
+    return {"scene": fingerprint(solver.scene), **solver.save_state()}
+
+
+def restore_solver(solver, tree: dict, path: Path) -> None:
+    """Restore `solver` from what solver_tree gave; a state of another scene is refused."""
+    if tree.get("scene") != fingerprint(solver.scene):
+        raise SceneError(f"{path}: checkpoint of another scene than {solver.scene.source} "
+                         f"(dx = {solver.scene.dx}); remove it to start afresh")
+    state = {k: v for k, v in tree.items() if k != "scene"}
+    missing = [k for k in SCALARS if k not in state]
+    if missing:
+        raise SceneError(f"{path}: checkpoint lacks {', '.join(missing)}: written by another kolk version?")
+    solver.restore_state(state)
+
+
 def write_checkpoint(path: Path, solver, records: dict) -> None:
     """The solver's state and `records` (name -> numbers; a name may hold "/") to `path`,
     atomically."""
-    state = solver.save_state()
-    data = {f"state/{k}": v for k, v in state.items() if k not in SCALARS}
-    data.update({f"records/{k}": np.asarray(v, dtype=float) for k, v in records.items()})
-    attrs = {k: state[k] for k in SCALARS}
-    write_h5(Path(path), data, {**attrs, "scene": fingerprint(solver.scene)})
+    tree = {f"state/{k}": v for k, v in solver_tree(solver).items()}
+    tree.update({f"records/{k}": np.asarray(v, dtype=float) for k, v in records.items()})
+    write_tree(path, tree)
 
 
 def read_checkpoint(path: Path, solver) -> dict:
     """Restore `solver` (built from the scene the checkpoint was written for) from `path`;
     returns the records, as arrays."""
-    with h5py.File(path, "r") as f:
-        if f.attrs["scene"] != fingerprint(solver.scene):
-            raise SceneError(f"{path}: checkpoint of another scene than {solver.scene.source} "
-                             f"(dx = {solver.scene.dx}); remove it to start afresh")
-        state = {k: f["state"][k][()] for k in f["state"]}
-        state.update({k: f.attrs[k].item() for k in SCALARS if k in f.attrs})
-        records = {}
-        if "records" in f:
-            f["records"].visititems(lambda name, x: records.update({name: x[()]}) if isinstance(x, h5py.Dataset)
-                                    else None)
-    solver.restore_state(state)
-    return records
+    tree = read_tree(path)
+    restore_solver(solver, subtree(tree, "state"), path)
+    return {k: np.asarray(v) for k, v in subtree(tree, "records").items()}

@@ -26,13 +26,18 @@ def box(lower, upper, dx: float) -> np.ndarray:
     return _pad3(np.stack([m.ravel() for m in mesh], axis=1))
 
 
-def tank(lower, upper, dx: float, layers: int, open_top: bool = True) -> np.ndarray:
+def tank(lower, upper, dx: float, layers: int, open_top: bool = True, outer: bool = False) -> np.ndarray:
     """Walls `layers` particles thick around the inner box [lower, upper]: floor and
-    sides (and lid unless open_top). The lattice continues the inner box's lattice.
-    Built slice by slice along x, so a large 3D tank never holds its interior's points."""
+    sides (and lid unless open_top). The lattice continues the inner box's lattice. With
+    `outer`, [lower, upper] are the walls' outer faces instead, fixed whatever dx: a hollow
+    hull. Built slice by slice along x, so a large 3D tank never holds its interior's points."""
     dim = len(lower)
     lo = np.asarray(lower, float)
     hi = np.asarray(upper, float)
+    if outer:
+        lo, hi = lo + layers * dx, hi - layers * dx
+        if open_top:
+            hi[dim - 1] = upper[dim - 1]
     outer_lo = lo - layers * dx
     outer_hi = hi + layers * dx
     if open_top:

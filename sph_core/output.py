@@ -4,6 +4,7 @@ leaves a half-written file and never loses what it had written."""
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import h5py
@@ -86,6 +87,7 @@ class RunWriter:
         """What a resumed run needs of the writer (sph_core.checkpoint records): the time series,
         the snapshot count and the ParaView files' times and snapshot numbers."""
         return {**{f"series/{k}": v for k, v in self.series.items()}, "snapshots": [self.n_snapshots],
+                "last_snapshot": [math.nan if self.last_time is None else self.last_time],
                 "vtk_times": [t for t, _ in self.vtk_entries],
                 "vtk_snapshots": [int(Path(f).stem[len("snap_"):]) for _, f in self.vtk_entries]}
 
@@ -93,7 +95,8 @@ class RunWriter:
         """The writer as records() saw it."""
         self.series = {k[len("series/"):]: list(v) for k, v in records.items() if k.startswith("series/")}
         self.n_snapshots = int(records["snapshots"][0])
-        self.last_time = self.series["time"][-1]
+        last = float(records["last_snapshot"][0])
+        self.last_time = None if math.isnan(last) else last
         self.vtk_entries = [(t, f"vtk/snap_{int(k):05d}.vtp")
                             for t, k in zip(records["vtk_times"], records["vtk_snapshots"])]
 

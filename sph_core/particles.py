@@ -9,6 +9,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from sph_core import geometry
+from sph_core.h5read import H5ReadError, listing, open_h5
 from sph_core.physics.eos.tait import Tait
 from sph_core.scene import Scene
 from sph_core.schema import SceneError
@@ -41,24 +42,53 @@ def block_positions(scene: Scene, b) -> np.ndarray:
     if b.kind == "box":
         return geometry.box(p["min"], p["max"], dx)
     if b.kind == "tank":
-        return geometry.tank(p["min"], p["max"], dx, p["layers"], p["open_top"])
+        thick = p["layers"] * dx
+        if p["outer"] and not all(hi - lo > 2 * thick for lo, hi in zip(p["min"], p["max"])):
+            raise SceneError(f"{scene.source}: {b.key}: outer = true: walls {p['layers']} x {dx:g} m thick "
+                             f"leave no room inside [{p['min']}, {p['max']}]")
+        return geometry.tank(p["min"], p["max"], dx, p["layers"], p["open_top"], p["outer"])
     if b.kind == "polygon":
         return geometry.polygon(p["vertices"], dx)
     if b.kind == "annulus":
         return geometry.annulus(p["center"], p["r_inner"], p["r_outer"], dx, p["length"])
-    f = Path(scene.source).parent / p["file"]
+    return hdf5_positions(scene, b)
+
+
+def hdf5_positions(scene: Scene, b) -> np.ndarray:
+    """Particle centres of an hdf5 block (3 columns): its dataset of (n, dim) finite numbers in
+    its file, relative to the scene file."""
+    p = b.params
+    path = Path(scene.source).parent / p["file"]
+
+    def fail(key: str, why: str) -> SceneError:
+        return SceneError(f"{scene.source}: {b.key}.{key} = {p[key]!r}: {why}")
+
     try:
-        with h5py.File(f, "r") as h:
-            a = np.asarray(h[p["dataset"]], dtype=np.float64)
-    except (OSError, KeyError) as e:
-        raise SceneError(f"{scene.source}: {b.key}.file = {p['file']!r}: cannot read "
-                         f"dataset {p['dataset']!r}: {e}") from None
-    if a.ndim != 2 or a.shape[1] != scene.dim:
-        raise SceneError(f"{scene.source}: {b.key}.dataset = {p['dataset']!r}: expected shape "
-                         f"(n, {scene.dim}), got {a.shape}")
+        with open_h5(path, "particle file") as h:
+            a = _positions(h, p["dataset"], scene.dim, fail)
+    except H5ReadError as e:
+        raise fail("file", f"cannot read {e}") from None
+    bad = np.flatnonzero(~np.isfinite(a).all(axis=1))
+    if bad.size:
+        raise fail("dataset", f"{bad.size} row(s) hold nan or inf, the first row {int(bad[0])}")
     out = np.zeros((a.shape[0], 3))
     out[:, : scene.dim] = a
     return out
+
+
+def _positions(h: h5py.File, name: str, dim: int, fail) -> np.ndarray:
+    if not name.strip("/"):
+        raise fail("dataset", "names the file's root group: give a dataset, e.g. 'position'")
+    obj = h.get(name)
+    if obj is None:
+        raise fail("file", f"{h.filename} has no dataset {name!r} ({listing(h)})")
+    if not isinstance(obj, h5py.Dataset):
+        raise fail("dataset", f"a group in {h.filename}, not a dataset ({listing(h)})")
+    if obj.dtype.kind not in "iuf":
+        raise fail("dataset", f"holds {obj.dtype} data, expected numbers")
+    if obj.ndim != 2 or obj.shape[1] != dim:
+        raise fail("dataset", f"expected shape (n, {dim}), got {obj.shape}")
+    return np.asarray(obj, dtype=np.float64)
 
 
 def build_particles(scene: Scene, rho0: np.ndarray, groups: list[str]) -> Particles:

@@ -7,8 +7,9 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from sph_core.atomic import atomic_write_json
-from sph_core.checkpoint import read_checkpoint, write_checkpoint
+from sph_core.atomic import atomic_write_json, remove_temporaries
+from sph_core.checkpoint import CheckpointClock, read_checkpoint, stopped_status, write_checkpoint
+from sph_core.interrupt import Interrupted, failure_status
 from sph_core.monitors import Monitors
 from sph_core.output import RunWriter
 from sph_core.runlog import RunLog, peak_rss_bytes
@@ -34,11 +35,14 @@ def next_output(k: int, t: float, interval: float, t_end: float) -> int:
 
 
 def run_scene(scene: Scene, out: str | Path, *, max_steps: int | None = None,
-              progress: bool = True, solver: Solver | None = None, resume: bool = False) -> dict:
+              progress: bool = True, solver: Solver | None = None, resume: bool = False,
+              checkpoint_every: float | None = None, stop=None) -> dict:
     """Run `scene` to its end_time (or max_steps steps) writing to `out`; returns the
-    summary also saved as out/run.json. At every snapshot the state goes to out/checkpoint.h5
-    too; with `resume` the run goes on from there (same scene, a later end time allowed), its
-    time series and snapshots continued, bit for bit as if it had not stopped."""
+    summary also saved as out/run.json. At every snapshot, every `checkpoint_every` wall
+    seconds (default CHECKPOINT_EVERY_S), after max_steps and when stop() turns true (a
+    sph_core.interrupt.StopRequest: it then raises Interrupted) the state goes to
+    out/checkpoint.h5; with `resume` the run goes on from there (same scene, a later end time
+    allowed), its time series and snapshots continued, bit for bit as if it had not stopped."""
     t_start = time.perf_counter()
     out = Path(out)
     checkpoint = out / CHECKPOINT
@@ -48,6 +52,7 @@ def run_scene(scene: Scene, out: str | Path, *, max_steps: int | None = None,
     monitors = Monitors(solver)  # at the start's state: scour is measured from the start's bed
     records = read_checkpoint(checkpoint, solver) if resume else None
     t_built = time.perf_counter()
+    remove_temporaries(out)
     log = RunLog(out, scene.source, append=resume)
     log.info("built %d particles in %.2f s; effects: %s", solver.particles.n, t_built - t_start,
              ", ".join(scene.effects) or "none")
@@ -73,16 +78,26 @@ def run_scene(scene: Scene, out: str | Path, *, max_steps: int | None = None,
         summary["resumed_from"] = solver.t
         log.info("resumed from %s at t = %.6g s, step %d", checkpoint, solver.t, solver.steps)
         bar.update(solver.t)
+    clock = CheckpointClock(checkpoint_every)
+    stop = stop or (lambda: False)
+
+    def save():
+        writer.flush()
+        write_checkpoint(checkpoint, solver, writer.records())
+        clock.mark()
+
     t_loop = time.perf_counter()
     steps0 = solver.steps
     try:
-        while solver.t < t_end and (max_steps is None or solver.steps - steps0 < max_steps):
+        while solver.t < t_end and (max_steps is None or solver.steps - steps0 < max_steps) and not stop():
             next_snap, next_mon = k_snap * snap_dt, k_mon * mon_dt
             target = min(next_snap, next_mon, t_end)
             if t_end - target <= SAME_TIME * t_end:
                 target = t_end  # an output time that is the end up to round-off
             left = None if max_steps is None else max_steps - (solver.steps - steps0)
-            solver.advance_to(target, max_steps=left)
+            solver.advance_to(target, max_steps=left, stop=stop)
+            if solver.t < target:  # stopped between output times: nothing to sample
+                break
             last_dt = solver.stable_dt()
             values = monitors.values(last_dt)
             writer.sample(solver.t, values)
@@ -93,19 +108,26 @@ def run_scene(scene: Scene, out: str | Path, *, max_steps: int | None = None,
             k_mon = next_output(k_mon, solver.t, mon_dt, t_end)
             if solver.t >= next_snap - SAME_TIME * t_end or solver.t >= t_end:
                 writer.snapshot(solver)
-                writer.flush()
                 k_snap = next_output(k_snap, solver.t, snap_dt, t_end)
-                write_checkpoint(checkpoint, solver, writer.records())
+                save()
                 log.info("t = %.6g s, %d steps, dt = %.3g s, wall %.1f s", solver.t, solver.steps - steps0,
                          last_dt, time.perf_counter() - t_loop)
+            elif clock.due():
+                save()
             wall = time.perf_counter() - t_loop
             bar.set_postfix_str(f"steps={solver.steps} dt={last_dt:.2e} "
                                 f"{n * (solver.steps - steps0) / max(wall, 1e-9):.3g} p-steps/s",
                                 refresh=False)
             bar.update(min(solver.t, t_end) - bar.n)
-        summary["status"] = "finished"
+        if solver.t < t_end:
+            save()
+            if stop():
+                raise Interrupted(getattr(stop, "signum", None), solver.t, out)
+            summary["status"] = stopped_status(solver.t, f"after {solver.steps - steps0} steps (--steps)")
+        else:
+            summary["status"] = "finished"
     except BaseException as e:
-        summary["status"] = f"failed: {type(e).__name__}: {e}"
+        summary["status"] = failure_status(e, solver.t)
         raise
     finally:
         bar.close()

@@ -31,6 +31,8 @@ MONITOR_KINDS = ("extent", "pressure", "surface", "bed", "scour")
 WALL_MODELS = ("generalised", "dynamic")  # see sph_core/walls.py
 WALL_STRESSES = ("mean", "extrapolated")  # generalised walls' viscous stress, physics/wall_stress
 WALL_LAYERS = 3  # wall thickness in particles: covers the support h = 2.4 dx
+TANK_LAYERS_MAX = 100  # [[blocks]] layers: a tank wall at most this many particles thick (h <= 6 dx)
+STANDARD_SERIES = ("time", "kinetic_energy", "max_speed", "dt", "steps")  # timeseries.h5 of every run
 SUPPORT_RANGE = (2.0, 6.0)  # [scene] support: kernel support radius h / dx allowed
 SKIN_MAX = 0.5  # [scene] skin: neighbour-list skin, at most this share of h
 WALL_REPULSION = 0.75  # range of the wall safety net (interactions.momentum_pass) [spacings]
@@ -181,8 +183,9 @@ def _block(b: Table, dim: int, materials: list[str], layers: int = WALL_LAYERS) 
                 raise b.fail("max", list(hi), f"must exceed min = {list(lo)} in every coordinate")
         params.update(min=lo, max=hi)
         if kind == "tank":
-            params["layers"] = b.integer("layers", layers, min=1)
+            params["layers"] = b.integer("layers", layers, min=1, max=TANK_LAYERS_MAX)
             params["open_top"] = b.boolean("open_top", True)
+            params["outer"] = b.boolean("outer", False)
     elif kind == "polygon":
         params["vertices"] = _vertices(b, dim)
     elif kind == "annulus":
@@ -193,8 +196,7 @@ def _block(b: Table, dim: int, materials: list[str], layers: int = WALL_LAYERS) 
             raise b.fail("r_outer", params["r_outer"], f"must exceed r_inner = {params['r_inner']}")
         params["length"] = b.number("length", positive=True) if dim == 3 else 0.0
     else:
-        params["file"] = b.string("file")
-        params["dataset"] = b.string("dataset", "position")
+        params["file"], params["dataset"] = _hdf5_names(b)
     wall = b.string("wall", None)
     vel = b.vector("velocity", dim, [0.0] * dim)
     block = Block(b.string("name", b.path), kind, material, wall, b.path, params,
@@ -203,6 +205,16 @@ def _block(b: Table, dim: int, materials: list[str], layers: int = WALL_LAYERS) 
         raise b.fail("wall", None, "a tank is a wall block: give it a wall group name")
     b.done()
     return block
+
+
+def _hdf5_names(b: Table) -> tuple[str, str]:
+    """file and dataset of an hdf5 block; the file is read when the particles are built."""
+    file, dataset = b.string("file"), b.string("dataset", "position")
+    if not file.strip():
+        raise b.fail("file", file, "expected the path of an HDF5 file, relative to the scene file")
+    if not dataset.strip("/ "):
+        raise b.fail("dataset", dataset, "expected the path of a dataset in the file, e.g. 'position'")
+    return file, dataset
 
 
 def _vertices(b: Table, dim: int) -> tuple:
@@ -279,12 +291,35 @@ def _source(t: Table, dim: int, groups: set) -> Source:
     return src
 
 
-def _monitor(t: Table, dim: int, materials: list[str]) -> Monitor:
+def _monitor_name(t: Table, taken: dict) -> str:
+    """A monitor's name: a dataset name in timeseries.h5 (and a port of a coupled SPH component),
+    unique and clear of the series every run writes. `taken`: names so far -> their keys."""
+    name = t.string("name")
+    why = None
+    if not name.strip():
+        why = "must not be empty"
+    elif name == ".":
+        why = "'.' cannot name an HDF5 dataset"
+    elif "/" in name:
+        why = "must hold no '/': HDF5 reads it as a path into groups"
+    elif any(ord(c) < 32 or ord(c) == 127 for c in name):
+        why = "must hold no control characters"
+    elif name in STANDARD_SERIES:
+        why = f"is a series every run writes to timeseries.h5 (reserved: {', '.join(STANDARD_SERIES)})"
+    elif name in taken:
+        why = f"{taken[name]} has this name already"
+    if why:
+        raise t.fail("name", name, why)
+    taken[name] = t.path
+    return name
+
+
+def _monitor(t: Table, dim: int, materials: list[str], taken: dict) -> Monitor:
     kind = t.string("kind", choices=MONITOR_KINDS)
     mat = t.string("material", None)
     if mat is not None and mat not in materials:
         raise t.fail("material", mat, f"no such material (defined: {', '.join(materials)})")
-    m = Monitor(t.string("name"), kind, mat)
+    m = Monitor(_monitor_name(t, taken), kind, mat)
     if kind == "extent":
         axis = t.integer("axis", min=0)
         if axis >= dim:
@@ -384,7 +419,8 @@ def scene_from_dict(data: dict, source: str = "<scene>") -> Scene:
         mon = out.number("monitor_interval", None, positive=True)
         vtk = out.boolean("vtk", False)
         out.done()
-    monitors = tuple(_monitor(t, dim, names) for t in root.tables("monitors"))
+    taken: dict[str, str] = {}
+    monitors = tuple(_monitor(t, dim, names, taken) for t in root.tables("monitors"))
     sources = tuple(_source(t, dim, groups) for t in root.tables("sources"))
     if len({x.name for x in sources}) != len(sources):
         raise SceneError(f"{source}: sources: duplicate names {[x.name for x in sources]}")

@@ -19,15 +19,49 @@ class SceneError(ValueError):
     """A scene that cannot run; the message is one line naming file, key and value."""
 
 
+BINARY_PROBE = 4096  # leading bytes searched for a NUL byte: a binary file, not a scene
+INTEGER_MAX = 1_000_000  # largest integer a scene key takes unless the key sets its own bound
+
+
 def read_toml(path: str | Path) -> dict:
-    """The parsed TOML file; a missing file or bad TOML is a SceneError naming it."""
+    """The parsed TOML file; a missing, unreadable or binary file, text that is not UTF-8 or
+    bad TOML is a SceneError naming it."""
     path = Path(path)
+    if path.is_dir():
+        raise SceneError(f"{path}: scene file not found: it is a folder")
     if not path.is_file():
         raise SceneError(f"{path}: scene file not found")
     try:
-        return tomllib.loads(path.read_text())
+        raw = path.read_bytes()
+    except OSError as e:
+        raise SceneError(f"{path}: cannot read the scene file: {e.strerror or e}") from None
+    return parse_toml(raw, str(path))
+
+
+def parse_toml(raw: bytes, source: str) -> dict:
+    """The TOML document in raw bytes, errors naming `source`."""
+    text = toml_text(raw, source)
+    try:
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
-        raise SceneError(f"{path}: not valid TOML: {e}") from None
+        raise SceneError(f"{source}: not valid TOML: {e}") from None
+    except RecursionError:
+        raise SceneError(f"{source}: not valid TOML: arrays or tables nested too deeply") from None
+
+
+def toml_text(raw: bytes, source: str) -> str:
+    """raw decoded as UTF-8, the encoding TOML prescribes; binary or other text is a SceneError."""
+    if raw.startswith((b"\xff\xfe", b"\xfe\xff")):
+        raise SceneError(f"{source}: UTF-16 text, not a TOML scene: save it as UTF-8")
+    nul = raw.find(b"\0", 0, BINARY_PROBE)
+    if nul >= 0:
+        raise SceneError(f"{source}: a binary file, not a TOML scene (NUL byte at offset {nul})")
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as e:
+        line = raw.count(b"\n", 0, e.start) + 1
+        raise SceneError(f"{source}: not UTF-8 text: byte 0x{raw[e.start]:02x} at offset {e.start} "
+                         f"(line {line}): a TOML scene is UTF-8") from None
 
 
 class Table:
@@ -74,12 +108,14 @@ class Table:
             raise self.fail(name, v, f"must be <= {max}")
         return float(v)
 
-    def integer(self, name: str, default: Any = _REQUIRED, *, min=None) -> int:
+    def integer(self, name: str, default: Any = _REQUIRED, *, min=None, max=INTEGER_MAX) -> int:
         v = self.raw(name, default)
         if isinstance(v, bool) or not isinstance(v, int):
             raise self.fail(name, v, "expected an integer")
         if min is not None and v < min:
             raise self.fail(name, v, f"must be >= {min}")
+        if max is not None and v > max:
+            raise self.fail(name, v, f"must be <= {max}")
         return v
 
     def string(self, name: str, default: Any = _REQUIRED, *, choices=None) -> str:

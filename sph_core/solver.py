@@ -208,13 +208,13 @@ class Solver:
         return dt
 
     def advance_to(self, t_end: float, on_step=None, max_steps: int | None = None,
-                   before_step=None) -> None:
-        """Step until t_end exactly (the last two steps share what remains), or until
-        max_steps steps have been taken; before_step(solver, dt) and on_step(solver), if
-        given, are called around each step."""
+                   before_step=None, stop=None) -> None:
+        """Step until t_end exactly (the last two steps share what remains), until
+        max_steps steps have been taken or until stop() is true; before_step(solver, dt) and
+        on_step(solver), if given, are called around each step."""
         tol = 1e-12 * max(1.0, abs(t_end))
         taken = 0
-        while t_end - self.t > tol and (max_steps is None or taken < max_steps):
+        while t_end - self.t > tol and (max_steps is None or taken < max_steps) and not (stop and stop()):
             remaining = t_end - self.t
             dt = self.stable_dt()
             if remaining <= dt:

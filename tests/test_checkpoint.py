@@ -97,13 +97,25 @@ def test_kolk_run_resumed_from_its_checkpoint_writes_what_one_run_through_writes
     assert pvd[0] == pvd[1] and pvd[0].count("<DataSet") == 6
 
 
-def test_resume_without_a_checkpoint_or_of_a_coupled_scene_is_an_error(tmp_path, capsys):
+def test_resume_without_a_checkpoint_is_an_error(tmp_path, capsys):
     from coupling.cli import main
 
     assert main(["run", str(SCENES / "dambreak_2d.toml"), "--out", str(tmp_path), "--resume"]) == 2
     assert f"{tmp_path}: --resume: no checkpoint.h5 there" in capsys.readouterr().err
-    assert main(["run", str(SCENES.parent / "tests" / "data" / "ship_piston.toml"), "--resume"]) == 2
-    assert "a coupled scene cannot resume yet" in capsys.readouterr().err
+    coupled = SCENES.parent / "tests" / "data" / "ship_piston.toml"
+    assert main(["run", str(coupled), "--out", str(tmp_path), "--resume"]) == 2
+    assert f"{tmp_path}: --resume: no checkpoint.h5 there" in capsys.readouterr().err
+
+
+def test_a_truncated_checkpoint_is_one_line(tmp_path, capsys):
+    from coupling.cli import main
+
+    scene = SCENES / "dambreak_2d.toml"
+    assert main(["run", str(scene), "--out", str(tmp_path), "--steps", "2", "--quiet"]) == 0
+    path = tmp_path / "checkpoint.h5"
+    path.write_bytes(path.read_bytes()[:3000])
+    assert main(["run", str(scene), "--out", str(tmp_path), "--resume", "--quiet"]) == 2
+    assert f"{path}: not a readable checkpoint (truncated or damaged?)" in capsys.readouterr().err
 
 
 def test_a_state_without_list_positions_gets_lists_built_at_its_own_positions(tmp_path):

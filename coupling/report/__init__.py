@@ -18,6 +18,7 @@ from coupling.report import figures, render
 from coupling.report.bed import bed_series, read_snapshot, snapshot_files
 from coupling.report.markdown import write_markdown
 from coupling.report.series import describe_series, read_run, series_figure, summary
+from sph_core.schema import SceneError
 
 
 def snapshot_folders(folder: Path) -> list[Path]:
@@ -100,10 +101,21 @@ def report(folder: Path, times: list[float] | None = None, vtk: bool = False) ->
               "figure": str(series_figure(folder / "report.png", data, stats))}
     run_json = folder / "run.json"
     if run_json.is_file():
-        result["cost"] = json.loads(run_json.read_text())
+        result["cost"] = _run_summary(run_json)
     result["components"] = [_snapshot_outputs(f, data, times, vtk) for f in snapshot_folders(folder)]
     result["summary"] = str(write_markdown(folder / "report.md", result))
     return result
+
+
+def _run_summary(path: Path) -> dict:
+    """RUN/run.json, the summary `kolk run` wrote; junk there is a one-line SceneError."""
+    try:
+        summary = json.loads(path.read_bytes())
+    except (OSError, ValueError) as e:
+        raise SceneError(f"{path}: not a readable run summary (JSON): {e}") from None
+    if not isinstance(summary, dict):
+        raise SceneError(f"{path}: not a run summary: expected a JSON object, got {type(summary).__name__}")
+    return summary
 
 
 def describe(r: dict) -> str:

@@ -8,17 +8,19 @@ from __future__ import annotations
 import csv
 import io
 import json
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
-import h5py
 import numpy as np
 
 from sph_core.atomic import atomic_write_text
+from sph_core.h5read import attribute, dataset, listing, open_h5
 from sph_core.kernel import normalisation
 from sph_core.levels import level_points
 from sph_core.monitors import LEVEL_STEP
 from sph_core.output import write_h5
+from sph_core.schema import SceneError
 
 SPACING_2D = 1.0  # profile point spacing, in particle spacings
 SPACING_3D = 2.0  # topography grid spacing, in particle spacings
@@ -40,14 +42,77 @@ class Snapshot:
     groups: list
 
 
+SNAPSHOT_DATASETS = ("position", "velocity", "material", "wall_group", "phase")  # what a report reads
+
+
 def read_snapshot(path: Path) -> Snapshot:
-    with h5py.File(path, "r") as f:
-        a = f.attrs
-        data = {k: np.asarray(f[k]) for k in f}
-        dim, dx = int(a["dim"]), float(a["dx"])
-        return Snapshot(Path(path), float(a["time"]), dim, dx, float(a.get("support", 2.4 * dx)), data,
-                        json.loads(a["materials"]), json.loads(a.get("soil_materials", "[]")),
-                        json.loads(a.get("probes", "{}")), json.loads(a.get("wall_groups", "[]")))
+    """A snapshot of sph_core.output.RunWriter; a damaged or incomplete one is a one-line SceneError."""
+    with open_h5(path, "snapshot") as f:
+        data = {k: _array(path, f, k) for k in f}
+        missing = [k for k in SNAPSHOT_DATASETS if k not in data]
+        if missing:
+            raise SceneError(f"{path}: snapshot lacks dataset {missing[0]!r} ({listing(f)})")
+        dim, dx, t = (_number(path, f, k) for k in ("dim", "dx", "time"))
+        if dim not in (2, 3) or not dx > 0:
+            raise SceneError(f"{path}: snapshot attributes dim = {dim:g}, dx = {dx:g}: expected dim 2 or 3, dx > 0")
+        support = _number(path, f, "support", 2.4 * dx)
+        lists = (_json(path, f, "materials", None, list), _json(path, f, "soil_materials", "[]", list),
+                 _json(path, f, "probes", "{}", dict), _json(path, f, "wall_groups", "[]", list))
+    _check_shapes(path, data, int(dim))
+    _check_names(path, *lists[:3])
+    return Snapshot(Path(path), t, int(dim), dx, support, data, *lists)
+
+
+def _array(path: Path, f, name: str) -> np.ndarray:
+    ds = dataset(f, name, "snapshot")
+    if ds.dtype.kind not in "biuf":
+        raise SceneError(f"{path}: snapshot dataset {name!r} holds {ds.dtype} data, expected numbers")
+    return np.asarray(ds)
+
+
+def _number(path: Path, f, name: str, default=None) -> float:
+    v = attribute(f, name, "snapshot", default)
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        x = math.nan
+    if not math.isfinite(x):
+        raise SceneError(f"{path}: snapshot attribute {name!r} = {v!r}: expected a finite number")
+    return x
+
+
+def _json(path: Path, f, name: str, default, kind: type):
+    v = attribute(f, name, "snapshot", default)
+    try:
+        x = json.loads(v)
+    except (TypeError, ValueError):
+        x = None
+    if not isinstance(x, kind):
+        raise SceneError(f"{path}: snapshot attribute {name!r} = {v!r}: expected a JSON {kind.__name__}")
+    return x
+
+
+def _check_names(path: Path, materials: list, soil: list, probes: dict) -> None:
+    """Soil materials among the materials; each probe a {kind, point, ...} object."""
+    unknown = [m for m in soil if m not in materials]
+    if unknown:
+        raise SceneError(f"{path}: snapshot attribute 'soil_materials' names {unknown}, not among the "
+                         f"materials {materials}")
+    for name, probe in probes.items():
+        if not (isinstance(probe, dict) and isinstance(probe.get("kind"), str)
+                and isinstance(probe.get("point"), list)):
+            raise SceneError(f"{path}: snapshot attribute 'probes': {name!r} = {probe!r}: expected an object "
+                             "with kind and point")
+
+
+def _check_shapes(path: Path, data: dict, dim: int) -> None:
+    """position and velocity (n, dim), the other datasets a report reads n values."""
+    n = data["position"].shape[0] if data["position"].ndim else -1
+    for k in (*SNAPSHOT_DATASETS, "mass", "density"):
+        v = data.get(k)
+        want = (n, dim) if k in ("position", "velocity") else (n,)
+        if v is not None and v.shape != want:
+            raise SceneError(f"{path}: snapshot dataset {k!r} has shape {v.shape}, expected {want}")
 
 
 def snapshot_files(folder: Path) -> list[Path]:
@@ -62,8 +127,10 @@ def soil_mask(s: Snapshot) -> np.ndarray:
 def bed_levels(s: Snapshot, points: np.ndarray) -> np.ndarray:
     """Bed level above horizontal points (m, dim - 1) of one snapshot."""
     d = s.data
-    if "mass" not in d:
-        raise ValueError(f"{s.path}: no 'mass' dataset (written by kolk 0.1 snapshots since the bed analysis)")
+    for k in ("mass", "density"):
+        if k not in d:
+            raise SceneError(f"{s.path}: snapshot lacks dataset {k!r} (the bed level needs it: snapshots "
+                             "since kolk 0.1's bed analysis hold it)")
     return level_points(d["position"], d["mass"] / d["density"], soil_mask(s), points, s.dim, s.h,
                         normalisation(s.dim, s.h), LEVEL_STEP * s.dx, on_floor=True)
 
@@ -117,8 +184,8 @@ def bed_series(folder: Path, times: list[float] | None = None, spacing: float | 
 
 
 def _time_of(path: Path) -> float:
-    with h5py.File(path, "r") as f:
-        return float(f.attrs["time"])
+    with open_h5(path, "snapshot") as f:
+        return _number(path, f, "time")
 
 
 def _save(folder: Path, b: BedSeries, s: Snapshot) -> list[Path]:

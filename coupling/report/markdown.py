@@ -10,7 +10,16 @@ from sph_core.atomic import atomic_write_text
 
 
 def _f(x, unit: str = "", digits: int = 4) -> str:
-    return "n/a" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.{digits}g}{unit}"
+    """x to `digits` figures with its unit; n/a for None or nan, a non-number as it is."""
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return "n/a"
+    if isinstance(x, bool) or not isinstance(x, (int, float)):
+        return str(x)
+    return f"{x:.{digits}g}{unit}"
+
+
+def _megabytes(n):
+    return n / 1e6 if isinstance(n, (int, float)) and not isinstance(n, bool) else n
 
 
 def _cost(c: dict) -> list[str]:
@@ -18,7 +27,7 @@ def _cost(c: dict) -> list[str]:
             ("simulated time", _f(c.get("sim_time"), " s")), ("wall time", _f(c.get("wall_s"), " s")),
             ("particles", c.get("particles")), ("steps", c.get("steps")), ("macro steps", c.get("macro_steps")),
             ("particle-steps/s", _f(c.get("particle_steps_per_s"), "", 3)),
-            ("peak memory", _f(c["peak_rss_bytes"] / 1e6, " MB") if "peak_rss_bytes" in c else None),
+            ("peak memory", _f(_megabytes(c["peak_rss_bytes"]), " MB") if "peak_rss_bytes" in c else None),
             ("particles removed (left the domain)", c.get("particles_removed"))]
     return ["| run | |", "|---|---|", *(f"| {k} | {v} |" for k, v in rows if v is not None)]
 

@@ -7,26 +7,43 @@ import json
 import warnings
 from pathlib import Path
 
-import h5py
 import numpy as np
 
 from coupling.report.plotting import pyplot, save_figure
+from sph_core.h5read import attribute, numbers, open_h5
 from sph_core.schema import SceneError
 
 MAX_PANELS = 16  # signals plotted; the summary has them all
 
 
 def read_run(folder: Path) -> tuple[dict, dict]:
-    """({name: array}, {name: unit}) of folder/timeseries.h5."""
+    """({name: array}, {name: unit}) of folder/timeseries.h5: a 1-D "time" and signals sampled at
+    each time; anything else is a one-line SceneError naming the file."""
     path = Path(folder) / "timeseries.h5"
     if not path.is_file():
         raise SceneError(f"{path}: no such file (give the output folder of `kolk run`)")
-    with h5py.File(path, "r") as f:
-        data = {k: np.asarray(f[k], dtype=np.float64) for k in f}
-        units = json.loads(f.attrs["units"]) if "units" in f.attrs else {}
+    with open_h5(path, "time series") as f:
+        data = {k: numbers(f, k, "time series") for k in f}
+        units = _units(path, attribute(f, "units", "time series", "{}"))
     if "time" not in data:
         raise SceneError(f"{path}: no 'time' dataset")
+    n = data["time"].shape
+    if len(n) != 1:
+        raise SceneError(f"{path}: dataset 'time' has shape {n}, expected (samples,)")
+    for k, v in data.items():
+        if v.shape[:1] != n:
+            raise SceneError(f"{path}: dataset {k!r} has shape {v.shape}: expected {n[0]} samples, one per time")
     return data, units
+
+
+def _units(path: Path, text) -> dict:
+    try:
+        units = json.loads(text)
+    except (TypeError, ValueError):
+        units = None
+    if not isinstance(units, dict) or not all(isinstance(u, str) for u in units.values()):
+        raise SceneError(f"{path}: attribute 'units' = {text!r}: expected a JSON object of unit names")
+    return units
 
 
 def summary(data: dict, units: dict) -> dict:
