@@ -52,6 +52,11 @@ def read_cosim_checkpoint(path: Path, cosim, record: SignalRecord) -> MasterStat
         raise SceneError(f"{path}: checkpoint at macro step {state.n}, beyond the end of {cosim.source} "
                          f"({cosim.settings.steps} steps); give a later end time (--until)")
     record.restore(subtree(tree, "record"))
-    for name, component in cosim.components.items():
-        component.resume(subtree(tree, f"components/{name}"), cosim.settings.start_time)
+    try:
+        for name, component in cosim.components.items():
+            component.resume(subtree(tree, f"components/{name}"), cosim.settings.start_time)
+    except BaseException:
+        for component in cosim.components.values():
+            component.finalise()
+        raise
     return state

@@ -285,6 +285,8 @@ def main(argv=None) -> int:
         words += [] if args.resume else ["--resume"]
         words += [] if args.out else ["--out", str(e.out)]
         print(f"kolk: {e}; checkpoint written; go on with: {shlex.join(words)}", file=sys.stderr)
+        if args.json:
+            _emit_json(json.loads((Path(e.out) / "run.json").read_text()))
         return e.exit_code
     except KeyboardInterrupt:
         print("kolk: stopped at once (a second interrupt); --resume goes on from the latest checkpoint",

@@ -23,6 +23,11 @@ from sph_core.schema import SceneError, Table
 
 ComponentFactory = Callable[[str, Table, Path], Component]
 
+# Ranges of the paddle's and the damping's keys (low, high, unit, why); the ship's are
+# ship_dynamics.parameters.RANGES, the wave's waves.spec.RANGES (docs/coupling.md).
+RAMP_PERIODS_RANGE = (0.0, 100.0, "", "wave periods; paddles ramp up over 1 to 5")
+DAMPING_RANGE = (0.0, 1.0e12, "N s/m", "stops a 1e10 kg ship within 0.01 s")
+
 
 def _one_line(error: Exception) -> str:
     return " ".join(str(error).split("\n"))
@@ -32,13 +37,18 @@ def make_ship(name: str, table: Table, base_dir: Path) -> Component:
     """Native ship (coupling.ship_component). Keys: the ShipParameters fields (defaults there),
     thruster_power [W] and power_ramp_time [s] (linear ramp from 0 W at t = 0; 0 for constant)."""
     from coupling.ship_component import ShipSway
-    from ship_dynamics.parameters import ShipParameters
+    from ship_dynamics.parameters import ShipParameters, parameter_problem
     from ship_dynamics.power import RATED_POWER, linear_ramp
 
-    defaults = ShipParameters()
-    values = {f.name: table.number(f.name, getattr(defaults, f.name)) for f in dataclasses.fields(ShipParameters)}
-    power = table.number("thruster_power", RATED_POWER, min=0.0)
-    ramp_time = table.number("power_ramp_time", 0.0, min=0.0)
+    defaults = {f.name: getattr(ShipParameters(), f.name) for f in dataclasses.fields(ShipParameters)}
+    defaults.update(thruster_power=RATED_POWER, power_ramp_time=0.0)
+    values = {}
+    for key, default in defaults.items():
+        values[key] = table.number(key, default)
+        problem = parameter_problem(key, values[key])  # the range of ship_dynamics.parameters.RANGES
+        if problem is not None:
+            raise table.fail(key, table.raw(key, values[key]), problem)
+    power, ramp_time = values.pop("thruster_power"), values.pop("power_ramp_time")
     try:
         params = ShipParameters(**values)
     except ValueError as e:
@@ -72,7 +82,6 @@ def make_fmu(name: str, table: Table, base_dir: Path) -> Component:
 
 
 _FMU_INTEGERS = ("Integer", "Enumeration", "Int32")  # FMI types FmuShip sets as 32-bit integers
-_KOLK_SCHEDULE = ("thruster_power", "power_ramp_time")  # kolk ship FMU parameters beyond ShipParameters [W, s]
 
 
 def _fmu_parameters(given: Table, md) -> dict:
@@ -113,13 +122,11 @@ def _fmu_value(given: Table, key: str, fmi_type: str) -> float | int | bool:
 
 
 def _check_ship_value(given: Table, key: str, value) -> None:
-    """A value for kolk's ship FMU: what ShipParameters accepts, or >= 0 for the power schedule."""
-    from ship_dynamics.parameters import ShipParameters, parameter_problem
+    """A value for kolk's ship FMU: what the native ship accepts (ship_dynamics.parameters.RANGES:
+    the ShipParameters fields and the power schedule's thruster_power, power_ramp_time)."""
+    from ship_dynamics.parameters import RANGES, parameter_problem
 
-    if key in {f.name for f in dataclasses.fields(ShipParameters)}:
-        problem = parameter_problem(key, value)
-    else:
-        problem = "must be >= 0" if key in _KOLK_SCHEDULE and not value >= 0.0 else None
+    problem = parameter_problem(key, value) if key in RANGES else None
     if problem is not None:
         raise given.fail(key, given.data[key], f"{problem} (a parameter of kolk's ship model)")
 
@@ -130,10 +137,12 @@ def make_paddle(name: str, table: Table, base_dir: Path) -> Component:
     [rad], second_order (piston only: Madsen's 2 omega correction)."""
     from coupling.paddle_component import PaddleComponent
     from waves.paddle import DEFAULT_RAMP_PERIODS, flap_motion, piston_motion
-    from waves.spec import RegularWave
+    from waves.spec import RANGES, RegularWave
 
     kind = table.string("kind", choices=("flap", "piston"))
     wave_table = table.table("wave")
+    for key, (low, high, unit, why) in RANGES.items():  # named as scene keys; from_table checks them again
+        wave_table.number(key, None, positive=True, min=low, max=high, unit=unit, why=why)
     try:
         wave = RegularWave.from_table(wave_table.data, source=f"{table.source}: {wave_table.path}")
     except ValueError as e:
@@ -142,7 +151,8 @@ def make_paddle(name: str, table: Table, base_dir: Path) -> Component:
     if wave.warning:
         warnings.warn(wave.warning, stacklevel=2)
     options = dict(pivot=table.vector("pivot", 2, [0.0, 0.0]),
-                   ramp_periods=table.number("ramp_periods", DEFAULT_RAMP_PERIODS, min=0.0),
+                   ramp_periods=table.number("ramp_periods", DEFAULT_RAMP_PERIODS, min=RAMP_PERIODS_RANGE[0],
+                                             max=RAMP_PERIODS_RANGE[1], why=RAMP_PERIODS_RANGE[3]),
                    phase=table.number("phase", 0.0))
     if kind == "flap":
         motion = flap_motion(wave, **options)
@@ -159,7 +169,9 @@ def make_damping(name: str, table: Table, base_dir: Path) -> Component:
     """Linear damping stand-in for the fluid (coupling.damping). Keys: coefficient c [N s/m], size."""
     from coupling.damping import LinearDamping
 
-    return LinearDamping(table.number("coefficient", min=0.0), table.integer("size", 1, min=1), name=name)
+    low, high, unit, why = DAMPING_RANGE
+    return LinearDamping(table.number("coefficient", min=low, max=high, unit=unit, why=why),
+                         table.integer("size", 1, min=1), name=name)
 
 
 _FACTORIES: dict[str, ComponentFactory | str] = {

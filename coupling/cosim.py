@@ -47,6 +47,9 @@ DEFAULT_START_TIME = 0.0  # start of the coupled run [s]
 SIGNALS_FILE = "timeseries.h5"  # the run's time series of exchanged signals, in the output folder
 LOG_LINES = 20  # progress lines in run.log over a run
 _WHOLE_STEPS = 1e-9  # relative slack for end_time - start_time being a whole number of macro steps [-]
+MACRO_STEP_MIN = 1.0e-6  # shortest macro step [s]: components sub-cycle within one, so shorter only adds exchanges
+TIME_MAX = 1.0e6  # largest |start_time| and end_time [s]: 11.6 days, the SPH scene's end_time bound too
+MAX_MACRO_STEPS = 10_000_000  # most macro steps a run takes: a day at H = 0.01 s is 8.6e6
 
 
 @dataclass
@@ -69,12 +72,18 @@ class CoSim:
 
 
 def _settings(t: Table, names: list[str]) -> MasterSettings:
-    H = t.number("macro_step", positive=True)
-    start = t.number("start_time", DEFAULT_START_TIME)
-    end = t.number("end_time")
+    H = t.number("macro_step", positive=True, min=MACRO_STEP_MIN, unit="s",
+                 why="components sub-cycle within a macro step: a shorter one only adds exchanges")
+    bounds = dict(min=-TIME_MAX, max=TIME_MAX, unit="s", why="11.6 days; the longest shipped scene runs 190 s")
+    start = t.number("start_time", DEFAULT_START_TIME, **bounds)
+    end = t.number("end_time", **bounds)
     if not end > start:
         raise t.fail("end_time", end, f"must exceed start_time = {start:g} s")
-    steps = round((end - start) / H)
+    count = (end - start) / H
+    if count > MAX_MACRO_STEPS + 0.5:
+        raise t.fail("macro_step", t.raw("macro_step"), f"would take {count:,.0f} macro steps from start_time = "
+                     f"{start:g} s to end_time = {end:g} s: a run takes at most {MAX_MACRO_STEPS:,}")
+    steps = round(count)
     if abs(steps * H - (end - start)) > _WHOLE_STEPS * max(1.0, abs(end)):
         raise t.fail("end_time", end, f"end_time - start_time must be a whole number of macro steps {H:g} s")
     order = t.string("order", DEFAULT_ORDER, choices=ORDERS)
@@ -118,7 +127,7 @@ def with_run_options(data: Mapping, source: str, until: float | None = None, dx=
     sph = [name for name, table in data["components"].items() if isinstance(table, Mapping) and table.get("type") == "sph"]
     if until is not None:
         H, start = data["coupling"].get("macro_step"), data["coupling"].get("start_time", DEFAULT_START_TIME)
-        if isinstance(H, (int, float)) and isinstance(start, (int, float)) and H > 0 and until > start:
+        if isinstance(H, (int, float)) and isinstance(start, (int, float)) and H >= MACRO_STEP_MIN and until > start:
             steps = round((until - start) / H)
             if abs(steps * H - (until - start)) > _WHOLE_STEPS * max(1.0, abs(until)):
                 raise SceneError(f"{source}: --until = {until:g}: must be start_time = {start:g} s plus a whole "

@@ -35,13 +35,51 @@ class ShipParameters:
         return self.ship_mass + self.added_mass
 
 
+@dataclass(frozen=True)
+class Range:
+    """The values a ship or schedule parameter may take: low <= value <= high (low = 0: > 0 where
+    `positive`, else >= 0), with the reason for the bounds, for messages (docs/scenes.md lists them)."""
+
+    low: float
+    high: float
+    unit: str
+    why: str
+    positive: bool = True
+
+
+# Wide enough for any real ship or laboratory model, tight enough to refuse what cannot run.
+RANGES = {
+    "ship_mass": Range(1.0e-3, 1.0e10, "kg", "the largest ship afloat ~ 6.6e8 kg; a gram-scale model at least"),
+    "added_mass": Range(0.0, 1.0e10, "kg", "of the order of the ship's mass, at most 1e10 kg"),
+    "lateral_area": Range(0.0, 1.0e5, "m2", "the largest hull, 460 m x 25 m, ~ 1.2e4 m2"),
+    "drag_coefficient": Range(0.0, 10.0, "1", "sway drag of hulls and bluff bodies is 0.5 to 3"),
+    "tunnel_diameter": Range(1.0e-3, 20.0, "m", "model tunnels are ~ 0.05 m, the largest ~ 4 m"),
+    "water_density": Range(900.0, 1300.0, "kg/m3", "fresh water 1000, sea water 1025, the densest brine ~ 1240"),
+    "section_scale": Range(0.0, 1.0e6, "1", "a 460 m ship over a 1 mm section is 4.6e5", positive=False),
+    "max_substep": Range(1.0e-4, 3600.0, "s", "the sway's time scales: seconds for models, minutes for ships"),
+    "thruster_power": Range(0.0, 1.0e9, "W", "bow thrusters ~ 5 MW, the largest main engines ~ 80 MW",
+                            positive=False),
+    "power_ramp_time": Range(0.0, 1.0e6, "s", "a coupled run lasts at most 1e6 s", positive=False),
+}
+"""The range of each ShipParameters field and of the power schedule's thruster_power, power_ramp_time."""
+
+
 def parameter_problem(name: str, value: object) -> str | None:
-    """Why `value` cannot be the ShipParameters field `name` ("must be positive"), or None if it can."""
+    """Why `value` cannot be the ship parameter `name` ("must be positive"), or None if it can:
+    a ShipParameters field, or thruster_power or power_ramp_time of the schedule."""
     if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value):
         return "must be a finite number"
-    if name == "section_scale":
-        return "must not be negative" if value < 0.0 else None
-    return "must be positive" if value <= 0.0 else None
+    r = RANGES[name]
+    unit = "" if r.unit == "1" else f" {r.unit}"
+    if r.positive and value <= 0.0:
+        return "must be positive"
+    if not r.positive and value < 0.0:
+        return "must not be negative"
+    if value < r.low:
+        return f"must be >= {r.low:g}{unit} ({r.why})"
+    if value > r.high:
+        return f"must be <= {r.high:g}{unit} ({r.why})"
+    return None
 
 
 PARAMETER_UNITS = {

@@ -26,7 +26,7 @@ CHECKPOINT_EVERY_S = 600.0  # default wall-clock interval between checkpoints [s
 
 # fields that do not change the model: set to these values (end time, file, output) or left out
 # (the neighbour-list skin changes the order of sums, not the sums)
-NORMALISED = {"end_time": 1.0, "source": "", "vtk": False}
+NORMALISED = {"end_time": 1.0, "source": "", "vtk": False, "checkpoint_every": None}
 LEFT_OUT = ("skin",)
 
 

@@ -148,7 +148,7 @@ def table() -> dict:
     return {e.name: {"doc": e.doc, "seed": e.seed, "needs": list(e.needs), "fields": [f.name for f in e.fields],
                      "variants": {k: {"excludes": list(v.excludes), "doc": v.doc} for k, v in e.variants.items()},
                      "params": {p.name: {"default": p.default_text(), "unit": p.unit, "doc": p.doc,
-                                         "choices": list(p.choices)} for p in e.params}}
+                                         "choices": list(p.choices), "range": p.range_text()} for p in e.params}}
             for e in TABLE}
 
 
@@ -160,16 +160,18 @@ def describe_table() -> str:
         for p in e.params:
             unit = f" [{p.unit}]" if p.unit and p.unit != "1" else ""
             choices = f", one of {', '.join(p.choices)}" if p.choices else ""
-            lines.append(f"    {p.name} = {p.default_text()}{unit}: {p.doc}{choices}")
+            allowed = f", {p.range_text()}" if p.range_text() else ""
+            lines.append(f"    {p.name} = {p.default_text()}{unit}: {p.doc}{choices}{allowed}")
     return "\n".join(lines)
 
 
 def markdown() -> str:
     """The scene reference's table of effects."""
-    rows = ["| effect | what | parameters (default, unit) | needs | seed |", "|---|---|---|---|---|"]
+    rows = ["| effect | what | parameters (default, unit, allowed) | needs | seed |", "|---|---|---|---|---|"]
     for e in TABLE:
         params = "; ".join(f"`{p.name}` ({p.default_text()}{', ' + p.unit if p.unit and p.unit != '1' else ''}"
-                           f"{', one of ' + ', '.join(p.choices) if p.choices else ''}): {p.doc}"
+                           f"{', one of ' + ', '.join(p.choices) if p.choices else ''}"
+                           f"{', ' + p.range_text() if p.range_text() else ''}): {p.doc}"
                            for p in e.params) or "none"
         rows.append(f"| `[effects.{e.name}]` | {e.doc} | {params} | {', '.join(e.needs) or '-'} | {e.seed} |")
     return "\n".join(rows)

@@ -39,7 +39,7 @@ def run_scene(scene: Scene, out: str | Path, *, max_steps: int | None = None,
               checkpoint_every: float | None = None, stop=None) -> dict:
     """Run `scene` to its end_time (or max_steps steps) writing to `out`; returns the
     summary also saved as out/run.json. At every snapshot, every `checkpoint_every` wall
-    seconds (default CHECKPOINT_EVERY_S), after max_steps and when stop() turns true (a
+    seconds (default: the scene's, else CHECKPOINT_EVERY_S), after max_steps and when stop() turns true (a
     sph_core.interrupt.StopRequest: it then raises Interrupted) the state goes to
     out/checkpoint.h5; with `resume` the run goes on from there (same scene, a later end time
     allowed), its time series and snapshots continued, bit for bit as if it had not stopped."""
@@ -78,7 +78,7 @@ def run_scene(scene: Scene, out: str | Path, *, max_steps: int | None = None,
         summary["resumed_from"] = solver.t
         log.info("resumed from %s at t = %.6g s, step %d", checkpoint, solver.t, solver.steps)
         bar.update(solver.t)
-    clock = CheckpointClock(checkpoint_every)
+    clock = CheckpointClock(checkpoint_every if checkpoint_every is not None else scene.checkpoint_every)
     stop = stop or (lambda: False)
 
     def save():

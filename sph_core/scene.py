@@ -7,8 +7,9 @@ Tables: [scene] (name, dim, dx, end_time, support, skin), [domain] (min, max), [
 hdf5; monitors: extent, pressure, surface, bed, scour (sph_core.monitors); effects: those of
 sph_core.effects.TABLE. A material with a friction_angle [deg] (and optionally
 cohesion [Pa], max_viscosity [Pa s]) is a soil material: eq. 14 sets its viscosity when
-[effects.soil] is on. Loading rejects unknown keys, wrong types and impossible
-values with a one-line SceneError naming the file, the key and the value.
+[effects.soil] is on. Loading rejects unknown keys, wrong types, impossible values and values
+outside the documented ranges (the *_RANGE constants below, docs/scenes.md) with a one-line
+SceneError naming the file, the key and the value.
 """
 from __future__ import annotations
 
@@ -23,7 +24,7 @@ from sph_core.effects import parse_effects
 from sph_core.kernel import SUPPORT_PER_DX
 from sph_core.physics.eos.tait import MACH
 from sph_core.physics.soil.mohr_coulomb import COHESION, MU_MAX
-from sph_core.schema import SceneError, Table, is_numbers, read_toml
+from sph_core.schema import REQUIRED, SceneError, Table, bound_text, is_numbers, read_toml
 
 BLOCK_KINDS = ("box", "tank", "polygon", "annulus", "hdf5")
 MOTION_KINDS = ("fixed", "constant", "table", "external")
@@ -36,6 +37,56 @@ STANDARD_SERIES = ("time", "kinetic_energy", "max_speed", "dt", "steps")  # time
 SUPPORT_RANGE = (2.0, 6.0)  # [scene] support: kernel support radius h / dx allowed
 SKIN_MAX = 0.5  # [scene] skin: neighbour-list skin, at most this share of h
 WALL_REPULSION = 0.75  # range of the wall safety net (interactions.momentum_pass) [spacings]
+
+# Ranges of physical values (docs/scenes.md, "The ranges loading holds a scene to"): wide enough for
+# any harbour or laboratory case, tight enough to refuse what cannot run. (low, high, unit, why);
+# None: no bound that side.
+RHO0_RANGE = (0.1, 3.0e4, "kg/m^3", "air 1.2 to the densest soil or ore ~ 5000 kg/m^3; 30000 leaves room")
+VISCOSITY_RANGE = (0.0, 1.0e6, "Pa s", "water 1e-3, mud and bitumen up to ~ 1e5; "
+                                       "beyond, the viscous step limit stalls any run")
+FRICTION_RANGE = (0.0, 90.0, "degrees", "its tangent must be finite; real soils 15 to 50")  # 90 itself excluded
+COHESION_RANGE = (0.0, 1.0e7, "Pa", "stiff clay ~ 2e5 Pa, weak rock a few MPa")
+DX_RANGE = (1.0e-6, None, "m", "a micrometre; no continuum case is finer")  # and below the domain's smallest side
+COORD_RANGE = (-1.0e6, 1.0e6, "m", "a harbour is kilometres; 1000 km leaves room")  # domain corners
+END_TIME_RANGE = (None, 1.0e6, "s", "11.6 days; the seed's cases run 1 to 190 s")
+OUTPUTS_MAX = 1_000_000  # end_time / snapshot_interval, / monitor_interval: outputs a run may write
+SPEED_RANGE = (-1.0e3, 1.0e3, "m/s", "jets, surges and waves stay below ~ 30 m/s; 1000 leaves room")  # |velocity|
+OMEGA_RANGE = (-1.0e3, 1.0e3, "rad/s", "~ 10,000 rpm; paddles and stirrers turn at a few rad/s")  # |angular velocity|
+MACH_RANGE = (1.0e-3, MACH, "", "c = v_max / mach; below 0.001 only the time step shrinks")
+
+
+def _range(t: Table, name: str, default: Any = REQUIRED, rng: tuple = (None, None, "", ""),
+           positive: bool = False) -> float:
+    """t.number within rng = (low, high, unit, why)."""
+    low, high, unit, why = rng
+    args = () if default is REQUIRED else (default,)
+    return t.number(name, *args, min=low, max=high, positive=positive, unit=unit, why=why)
+
+
+def _magnitude(t: Table, name: str, v, rng: tuple, what: str):
+    """v (numbers) unless its magnitude exceeds rng's upper bound."""
+    size = math.hypot(*v)
+    if not size <= rng[1]:
+        raise t.fail(name, list(v), f"its {what} {size:g} {rng[2]} " + bound_text("<=", *rng[1:]))
+    return v
+
+
+def dx_problem(dx: float, domain: tuple) -> str | None:
+    """Why dx cannot resolve the domain (lower, upper), or None."""
+    if dx < DX_RANGE[0]:
+        return bound_text(">=", DX_RANGE[0], *DX_RANGE[2:])
+    side = min(h - l for l, h in zip(*domain))
+    if not dx < side:
+        return f"must be smaller than the domain's smallest side, {side:g} m"
+    return None
+
+
+def outputs_problem(end_time: float, interval: float | None, what: str) -> str | None:
+    """Why `interval` gives too many outputs up to end_time, or None."""
+    if interval is None or end_time / interval <= OUTPUTS_MAX:
+        return None
+    return (f"{end_time / interval:.3g} {what} up to end_time = {end_time:g} s: a run writes at most "
+            f"{OUTPUTS_MAX:,}")
 
 
 @dataclass(frozen=True)
@@ -125,6 +176,7 @@ class Scene:
     mach: float = MACH  # [sound] mach: v_max / c, at most 0.1 (eq. 12)
     support: float = SUPPORT_PER_DX  # [scene] support: kernel support radius h in spacings
     skin: float = 0.0  # [scene] skin: lists reach (1 + skin) h, kept until a particle moves skin h / 2
+    checkpoint_every: float | None = None  # [output] checkpoint_every: wall seconds between checkpoints
 
     def material_index(self, name: str) -> int:
         return [m.name for m in self.materials].index(name)
@@ -133,12 +185,17 @@ class Scene:
                        vtk: bool | None = None) -> "Scene":
         s = self if vtk is None else replace(self, vtk=vtk)
         if dx is not None:
-            if not dx > 0:
-                raise SceneError(f"{self.source}: --dx = {dx!r}: must be > 0")
+            why = "must be > 0" if not dx > 0 else dx_problem(dx, self.domain)
+            if why:
+                raise SceneError(f"{self.source}: --dx = {dx!r}: {why}")
             s = replace(s, dx=float(dx))
         if end_time is not None:
-            if not end_time > 0:
-                raise SceneError(f"{self.source}: --until = {end_time!r}: must be > 0")
+            why = "must be > 0" if not end_time > 0 else (
+                bound_text("<=", *END_TIME_RANGE[1:]) if end_time > END_TIME_RANGE[1] else
+                outputs_problem(end_time, s.snapshot_interval, "snapshots ([output] snapshot_interval)") or
+                outputs_problem(end_time, s.monitor_interval, "monitor records ([output] monitor_interval)"))
+            if why:
+                raise SceneError(f"{self.source}: --until = {end_time!r}: {why}")
             s = replace(s, end_time=float(end_time))
         return s
 
@@ -148,18 +205,18 @@ def load_scene(path: str | Path) -> Scene:
 
 
 def _material(m: Table) -> Material:
-    mat = Material(m.string("name"), m.number("rho0", positive=True),
-                   m.number("viscosity", 0.0, min=0.0))
-    phi = m.number("friction_angle", None, min=0.0)
+    mat = Material(m.string("name"), _range(m, "rho0", rng=RHO0_RANGE, positive=True),
+                   _range(m, "viscosity", 0.0, VISCOSITY_RANGE))
+    phi = _range(m, "friction_angle", None, FRICTION_RANGE)
     if phi is None:
         for key in ("cohesion", "max_viscosity"):
             if m.has(key):
                 raise m.fail(key, m.raw(key), "only for a soil material: give friction_angle too")
     else:
-        if not phi < 90.0:
-            raise m.fail("friction_angle", phi, "must be < 90 degrees")
-        mat = replace(mat, friction_angle=phi, cohesion=m.number("cohesion", COHESION, min=0.0),
-                      max_viscosity=m.number("max_viscosity", MU_MAX, positive=True))
+        if not phi < FRICTION_RANGE[1]:
+            raise m.fail("friction_angle", m.raw("friction_angle"), f"must be < 90 degrees ({FRICTION_RANGE[3]})")
+        mat = replace(mat, friction_angle=phi, cohesion=_range(m, "cohesion", COHESION, COHESION_RANGE),
+                      max_viscosity=_range(m, "max_viscosity", MU_MAX, VISCOSITY_RANGE, positive=True))
     m.done()
     return mat
 
@@ -198,7 +255,7 @@ def _block(b: Table, dim: int, materials: list[str], layers: int = WALL_LAYERS) 
     else:
         params["file"], params["dataset"] = _hdf5_names(b)
     wall = b.string("wall", None)
-    vel = b.vector("velocity", dim, [0.0] * dim)
+    vel = _magnitude(b, "velocity", b.vector("velocity", dim, [0.0] * dim), SPEED_RANGE, "speed")
     block = Block(b.string("name", b.path), kind, material, wall, b.path, params,
                   tuple(vel) + (0.0,) * (3 - dim))
     if kind == "tank" and wall is None:
@@ -238,8 +295,8 @@ def _pad(v, dim):
 def _omega(w: Table, key: str, dim: int, default):
     """Angular velocity: a number (about z) in 2D, a 3-vector in 3D."""
     if dim == 2:
-        return (0.0, 0.0, w.number(key, default))
-    return w.vector(key, 3, [0.0, 0.0, default])
+        return (0.0, 0.0, _range(w, key, default, OMEGA_RANGE))
+    return _magnitude(w, key, w.vector(key, 3, [0.0, 0.0, default]), OMEGA_RANGE, "angular speed")
 
 
 def _wall(w: Table, dim: int) -> WallMotion:
@@ -254,8 +311,8 @@ def _wall(w: Table, dim: int) -> WallMotion:
             raise w.fail("axis", list(a), "must not be zero")
         m = replace(m, axis=_pad([x / norm for x in a], dim))
     if kind == "constant":
-        m = replace(m, velocity=_pad(w.vector("velocity", dim, [0.0] * dim), dim),
-                    omega=_omega(w, "omega", dim, 0.0))
+        vel = _magnitude(w, "velocity", w.vector("velocity", dim, [0.0] * dim), SPEED_RANGE, "speed")
+        m = replace(m, velocity=_pad(vel, dim), omega=_omega(w, "omega", dim, 0.0))
     elif kind == "table":
         times = w.raw("times")
         if not is_numbers(times) or len(times) < 2 or any(b <= a for a, b in zip(times, times[1:])):
@@ -267,6 +324,12 @@ def _wall(w: Table, dim: int) -> WallMotion:
         ok = is_numbers(omg) if dim == 2 else isinstance(omg, list) and all(is_numbers(o, 3) for o in omg)
         if not ok or len(omg) != len(times):
             raise w.fail("omegas", omg, f"expected {len(times)} {'numbers' if dim == 2 else 'lists of 3 numbers'}")
+        for key, rows, rng, what in (("velocities", vels, SPEED_RANGE, "speed"),
+                                     ("omegas", omg, OMEGA_RANGE, "angular speed")):
+            for k, v in enumerate(rows):
+                size = math.hypot(*(v if isinstance(v, list) else [v]))
+                if not size <= rng[1]:
+                    raise w.fail(key, rows, f"row {k}: its {what} {size:g} {rng[2]} " + bound_text("<=", *rng[1:]))
         omegas = tuple((0.0, 0.0, float(o)) if dim == 2 else tuple(map(float, o)) for o in omg)
         m = replace(m, times=tuple(map(float, times)),
                     velocities=tuple(_pad(map(float, v), dim) for v in vels), omegas=omegas)
@@ -286,7 +349,8 @@ def _source(t: Table, dim: int, groups: set) -> Source:
     if group is not None and group not in groups:
         raise t.fail("group", group, f"no block has wall = {group!r}")
     src = Source(t.string("name"), _pad(lo, dim), _pad(hi, dim), _pad([x / norm for x in d], dim),
-                 t.number("speed", 0.0), group, t.number("edge", 0.0, min=0.0))
+                 _range(t, "speed", 0.0, SPEED_RANGE),
+                 group, t.number("edge", 0.0, min=0.0))
     t.done()
     return src
 
@@ -346,7 +410,7 @@ def scene_from_dict(data: dict, source: str = "<scene>") -> Scene:
         raise s.fail("dim", dim, "must be 2 or 3")
     name = s.string("name")
     dx = s.number("dx", positive=True)
-    end_time = s.number("end_time", positive=True)
+    end_time = _range(s, "end_time", rng=END_TIME_RANGE, positive=True)
     description = s.string("description", "")
     support = s.number("support", SUPPORT_PER_DX)
     if not SUPPORT_RANGE[0] <= support <= SUPPORT_RANGE[1]:
@@ -356,9 +420,16 @@ def scene_from_dict(data: dict, source: str = "<scene>") -> Scene:
 
     d = root.table("domain")
     lo, hi = d.vector("min", dim), d.vector("max", dim)
+    for key, v in (("min", lo), ("max", hi)):
+        if not all(COORD_RANGE[0] <= x <= COORD_RANGE[1] for x in v):
+            raise d.fail(key, list(v), f"each coordinate must be within {COORD_RANGE[0]:g} to {COORD_RANGE[1]:g} m "
+                                       f"({COORD_RANGE[3]})")
     if any(not h > l for l, h in zip(lo, hi)):
         raise d.fail("max", list(hi), f"must exceed min = {list(lo)}")
     d.done()
+    why = dx_problem(dx, (lo, hi))
+    if why:
+        raise s.fail("dx", s.raw("dx"), why)
 
     materials = []
     for m in root.tables("materials"):
@@ -382,8 +453,8 @@ def scene_from_dict(data: dict, source: str = "<scene>") -> Scene:
     v_max = None
     mach = MACH
     if snd is not None:
-        v_max = snd.number("v_max", None, positive=True)
-        mach = snd.number("mach", MACH, positive=True)
+        v_max = _range(snd, "v_max", None, (None, *SPEED_RANGE[1:]), positive=True)
+        mach = snd.number("mach", MACH, positive=True, min=MACH_RANGE[0], why=MACH_RANGE[3])
         if mach > MACH:
             raise snd.fail("mach", mach, f"must be <= {MACH}: the weakly compressible model needs M <= 0.1 "
                                          "(seed eq. 12)")
@@ -412,12 +483,17 @@ def scene_from_dict(data: dict, source: str = "<scene>") -> Scene:
         raise SceneError(f"{source}: boundary.wall_stress = {wall_stress!r}: needs [effects.viscosity] "
                          "(the stress it extrapolates)")
     out = root.table("output", None)
-    snap = mon = None
+    snap = mon = every = None
     vtk = False
     if out is not None:
         snap = out.number("snapshot_interval", None, positive=True)
         mon = out.number("monitor_interval", None, positive=True)
         vtk = out.boolean("vtk", False)
+        every = out.number("checkpoint_every", None, positive=True)
+        for key, value, what in (("snapshot_interval", snap, "snapshots"), ("monitor_interval", mon, "monitor records")):
+            why = outputs_problem(end_time, value, what)
+            if why:
+                raise out.fail(key, out.raw(key), why)
         out.done()
     taken: dict[str, str] = {}
     monitors = tuple(_monitor(t, dim, names, taken) for t in root.tables("monitors"))
@@ -427,4 +503,4 @@ def scene_from_dict(data: dict, source: str = "<scene>") -> Scene:
     root.done()
     return Scene(source, name, dim, dx, end_time, (lo, hi), tuple(materials), blocks, walls,
                  effects, monitors, v_max, level, snap, mon, description, sources, wall_model, vtk,
-                 repulsion, wall_stress, mach, support, skin)
+                 repulsion, wall_stress, mach, support, skin, every)

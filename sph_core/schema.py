@@ -6,7 +6,7 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
-_REQUIRED = object()
+REQUIRED = object()  # a key without a default
 
 
 def is_numbers(v: Any, size: int | None = None) -> bool:
@@ -64,6 +64,17 @@ def toml_text(raw: bytes, source: str) -> str:
                          f"(line {line}): a TOML scene is UTF-8") from None
 
 
+def number_text(x: float) -> str:
+    """A bound as a message gives it: integers as they are, floats in %g form (1e+06, 0.001)."""
+    return str(x) if isinstance(x, int) else f"{x:g}"
+
+
+def bound_text(op: str, bound: float, unit: str = "", why: str = "") -> str:
+    """"must be <= 30000 kg/m^3 (why)": the message of a value beyond a bound."""
+    unit = f" {unit}" if unit and unit != "1" else ""
+    return f"must be {op} {number_text(bound)}{unit}" + (f" ({why})" if why else "")
+
+
 class Table:
     """A TOML table being read, with its dotted path for messages."""
 
@@ -84,15 +95,18 @@ class Table:
     def has(self, name: str) -> bool:
         return name in self.data
 
-    def raw(self, name: str, default: Any = _REQUIRED) -> Any:
+    def raw(self, name: str, default: Any = REQUIRED) -> Any:
         self.used.add(name)
         if name not in self.data:
-            if default is _REQUIRED:
+            if default is REQUIRED:
                 raise SceneError(f"{self.source}: {self.key(name)}: required key is missing")
             return default
         return self.data[name]
 
-    def number(self, name: str, default: Any = _REQUIRED, *, positive=False, min=None, max=None) -> float:
+    def number(self, name: str, default: Any = REQUIRED, *, positive=False, min=None, max=None,
+               unit: str = "", why: str = "") -> float:
+        """A finite number; positive: > 0; min, max: inclusive bounds, whose messages give the
+        unit and, in parentheses, `why` the range is what it is."""
         v = self.raw(name, default)
         if v is None:
             return v
@@ -103,12 +117,12 @@ class Table:
         if positive and not v > 0:
             raise self.fail(name, v, "must be > 0")
         if min is not None and v < min:
-            raise self.fail(name, v, f"must be >= {min}")
+            raise self.fail(name, v, bound_text(">=", min, unit, why))
         if max is not None and v > max:
-            raise self.fail(name, v, f"must be <= {max}")
+            raise self.fail(name, v, bound_text("<=", max, unit, why))
         return float(v)
 
-    def integer(self, name: str, default: Any = _REQUIRED, *, min=None, max=INTEGER_MAX) -> int:
+    def integer(self, name: str, default: Any = REQUIRED, *, min=None, max=INTEGER_MAX) -> int:
         v = self.raw(name, default)
         if isinstance(v, bool) or not isinstance(v, int):
             raise self.fail(name, v, "expected an integer")
@@ -118,7 +132,7 @@ class Table:
             raise self.fail(name, v, f"must be <= {max}")
         return v
 
-    def string(self, name: str, default: Any = _REQUIRED, *, choices=None) -> str:
+    def string(self, name: str, default: Any = REQUIRED, *, choices=None) -> str:
         v = self.raw(name, default)
         if v is None:
             return v
@@ -128,13 +142,13 @@ class Table:
             raise self.fail(name, v, f"must be one of {sorted(choices)}")
         return v
 
-    def boolean(self, name: str, default: Any = _REQUIRED) -> bool:
+    def boolean(self, name: str, default: Any = REQUIRED) -> bool:
         v = self.raw(name, default)
         if not isinstance(v, bool):
             raise self.fail(name, v, "expected true or false")
         return v
 
-    def vector(self, name: str, size: int, default: Any = _REQUIRED) -> tuple[float, ...]:
+    def vector(self, name: str, size: int, default: Any = REQUIRED) -> tuple[float, ...]:
         v = self.raw(name, default)
         if v is None:
             return v
@@ -142,7 +156,7 @@ class Table:
             raise self.fail(name, v, f"expected a list of {size} numbers")
         return tuple(float(x) for x in v)
 
-    def table(self, name: str, default: Any = _REQUIRED) -> "Table | None":
+    def table(self, name: str, default: Any = REQUIRED) -> "Table | None":
         v = self.raw(name, default)
         if v is None:
             return None

@@ -217,7 +217,8 @@ def test_a_broken_fmu_is_one_line_naming_the_file(ship_fmu, tmp_path, make, frag
     ("drag_coefficient", -1.0, ["must be positive (a parameter of kolk's ship model)"]),
     ("ship_mass", 0, ["must be positive"]),
     ("section_scale", -0.5, ["must not be negative"]),
-    ("thruster_power", -1.0, ["must be >= 0"]),
+    ("thruster_power", -1.0, ["must not be negative"]),
+    ("lateral_area", 1.0e6, ["must be <= 100000 m2"]),
     ("hull_colour", 3.0, ["the FMU has no such variable, not a parameter", "drag_coefficient"]),
     ("velocity", 1.0, ["the FMU's velocity is of causality 'output', not a parameter"]),
 ])
@@ -301,3 +302,155 @@ def test_open_h5_names_the_file_and_what_it_is(tmp_path):
         with open_h5(tmp_path, "checkpoint"):
             pass
     assert one_line(err) == f"{tmp_path}: is a folder, not a checkpoint"
+
+
+# --- 8. physical values out of their documented ranges (docs/scenes.md) -----------------
+
+COUPLED = {
+    "coupling": {"macro_step": 0.5, "end_time": 20.0},
+    "components": {"ship": {"type": "ship"}, "fluid": {"type": "damping", "coefficient": 1.0e6},
+                   "paddle": {"type": "paddle", "kind": "flap",
+                              "wave": {"depth": 3.0, "height": 0.2, "period": 4.0}}},
+    "connections": ["ship.velocity -> fluid.velocity", "fluid.force -> ship.hydro_force"],
+}
+WALLS = {"walls": [{"name": "tank", "motion": "constant"}]}
+TABLE_WALLS = {"walls": [{"name": "tank", "motion": "table", "times": [0.0, 1.0]}]}
+SOIL = {"materials[0].friction_angle": 30.0}
+JET = {"sources": [{"name": "jet", "min": [0.1, 0.1], "max": [0.2, 0.2], "direction": [1.0, 0.0]}]}
+
+
+def put(data: dict, key: str, value) -> None:
+    """Set the value at a message key such as "materials[0].rho0" or "effects.gravity.g"."""
+    *parents, last = key.split(".")
+    for part in parents:
+        name, _, index = part.partition("[")
+        data = data.setdefault(name, {})
+        if index:
+            data = data[int(index.rstrip("]"))]
+    data[last] = value
+
+
+@pytest.mark.parametrize("key, value, why, extra", [
+    ("materials[0].rho0", 1e300, "must be <= 30000 kg/m^3 (", {}),
+    ("materials[0].rho0", 1e-300, "must be >= 0.1 kg/m^3 (", {}),
+    ("materials[0].viscosity", 1e7, "must be <= 1e+06 Pa s (", {}),
+    ("materials[0].max_viscosity", 1e300, "must be <= 1e+06 Pa s (", SOIL),
+    ("materials[0].friction_angle", 90.0, "must be < 90 degrees (", {}),
+    ("materials[0].cohesion", 1e9, "must be <= 1e+07 Pa (", SOIL),
+    ("effects.gravity.g", [0.0, -1e300], "its magnitude 1e+300 m/s^2 must be <= 10000 m/s^2 (", {}),
+    ("effects.xsph.eps", 2.0, "must be <= 1 (", {}),
+    ("sound.v_max", 1e5, "must be <= 1000 m/s (", {}),
+    ("sound.mach", 1e-300, "must be >= 0.001 (", {}),
+    ("scene.dx", 1e-7, "must be >= 1e-06 m (", {}),
+    ("scene.dx", 2.0, "must be smaller than the domain's smallest side, 1.4 m", {}),
+    ("scene.end_time", 1e300, "must be <= 1e+06 s (", {}),
+    ("output.snapshot_interval", 1e-9, "1e+08 snapshots up to end_time = 0.1 s: a run writes at most 1,000,000", {}),
+    ("output.monitor_interval", 1e-8, "1e+07 monitor records up to end_time = 0.1 s", {}),
+    ("domain.max", [1e300, 1.4], "each coordinate must be within -1e+06 to 1e+06 m (", {}),
+    ("blocks[0].velocity", [1e4, 0.0], "its speed 10000 m/s must be <= 1000 m/s (", {}),
+    ("walls[0].velocity", [0.0, -2000.0], "its speed 2000 m/s must be <= 1000 m/s (", WALLS),
+    ("walls[0].omega", 1e9, "must be <= 1000 rad/s (", WALLS),
+    ("walls[0].velocities", [[0.0, 0.0], [5e3, 0.0]], "row 1: its speed 5000 m/s must be <= 1000 m/s", TABLE_WALLS),
+    ("walls[0].omegas", [0.0, -5e3], "row 1: its angular speed 5000 rad/s must be <= 1000 rad/s", TABLE_WALLS),
+    ("sources[0].speed", 1e6, "must be <= 1000 m/s (", JET),
+])
+def test_sph_values_out_of_range_are_refused_at_load(key, value, why, extra):
+    d = copy.deepcopy(SCENE)
+    for k, v in extra.items():
+        put(d, k, copy.deepcopy(v))
+    put(d, key, value)
+    with pytest.raises(SceneError) as err:
+        scene_from_dict(d, "scenes/x.toml")
+    assert one_line(err, why).startswith(f"scenes/x.toml: {key} = {value!r}: ")
+
+
+@pytest.mark.parametrize("key, value, why, extra", [
+    ("coupling.macro_step", 5e-324, "must be >= 1e-06 s (", {}),
+    ("coupling.macro_step", 1e-12, "must be >= 1e-06 s (", {}),
+    ("coupling.end_time", 1e300, "must be <= 1e+06 s (", {}),
+    ("coupling.start_time", -1.7e308, "must be >= -1e+06 s (", {}),
+    ("coupling.macro_step", 1e-3, "would take 100,000,000 macro steps from start_time = 0 s to end_time = 100000 s: "
+                                  "a run takes at most 10,000,000", {"coupling.end_time": 1e5}),
+    ("components.ship.drag_coefficient", 1.7e308, "must be <= 10 (", {}),
+    ("components.ship.lateral_area", 1e6, "must be <= 100000 m2 (", {}),
+    ("components.ship.ship_mass", 1e300, "must be <= 1e+10 kg (", {}),
+    ("components.ship.ship_mass", -1.0, "must be positive", {}),
+    ("components.ship.added_mass", 1e300, "must be <= 1e+10 kg (", {}),
+    ("components.ship.tunnel_diameter", 1e-300, "must be >= 0.001 m (", {}),
+    ("components.ship.water_density", 1e-300, "must be >= 900 kg/m3 (", {}),
+    ("components.ship.water_density", 1e300, "must be <= 1300 kg/m3 (", {}),
+    ("components.ship.max_substep", 1e-300, "must be >= 0.0001 s (", {}),
+    ("components.ship.thruster_power", 1e12, "must be <= 1e+09 W (", {}),
+    ("components.ship.power_ramp_time", 1e300, "must be <= 1e+06 s (", {}),
+    ("components.fluid.coefficient", 1e300, "must be <= 1e+12 N s/m (", {}),
+    ("components.paddle.wave.depth", 1e300, "must be <= 10000 m (", {}),
+    ("components.paddle.wave.depth", 1e-300, "must be >= 0.01 m (", {}),
+    ("components.paddle.wave.period", 1e300, "must be <= 100 s (", {}),
+    ("components.paddle.wave.period", 1e-3, "must be >= 0.1 s (", {}),
+    ("components.paddle.wave.height", 0.0, "must be > 0", {}),
+    ("components.paddle.ramp_periods", 1e9, "must be <= 100 (", {}),
+])
+def test_coupled_values_out_of_range_are_refused_at_load(key, value, why, extra):
+    d = copy.deepcopy(COUPLED)
+    for k, v in extra.items():
+        put(d, k, v)
+    put(d, key, value)
+    with pytest.raises(SceneError) as err:
+        cosim_from_dict(d, "quay.toml")
+    assert one_line(err, why).startswith(f"quay.toml: {key} = {value!r}: ")
+
+
+def test_derived_and_overridden_values_are_held_to_the_ranges_too():
+    from ship_dynamics.parameters import ShipParameters
+    from waves.spec import RegularWave, WaveSpecError
+
+    d = copy.deepcopy(COUPLED)
+    d["components"]["paddle"]["wave"] = {"depth": 3.0, "height": 0.2, "wavelength": 1.0e5}
+    with pytest.raises(SceneError) as err:
+        cosim_from_dict(d, "quay.toml")
+    assert one_line(err, "wavelength 100000 m gives a period of", "the period must be <= 100 s").startswith(
+        "quay.toml: components.paddle.wave: ")
+    with pytest.raises(WaveSpecError, match=r"depth must be <= 10000 m .*, got 1e\+300"):
+        RegularWave.from_values(1e300, 0.2, period=4.0)
+    with pytest.raises(ValueError, match=r"ShipParameters.lateral_area must be <= 100000 m2 .*, got 1000000.0"):
+        ShipParameters(lateral_area=1.0e6)
+    s = scene_from_dict(copy.deepcopy(SCENE), "scenes/x.toml")
+    for kwargs, message in [({"dx": 1e-7}, "--dx = 1e-07: must be >= 1e-06 m ("),
+                            ({"dx": 5.0}, "--dx = 5.0: must be smaller than the domain's smallest side, 1.4 m"),
+                            ({"end_time": 1e300}, "--until = 1e+300: must be <= 1e+06 s (")]:
+        with pytest.raises(SceneError) as err:
+            s.with_overrides(**kwargs)
+        assert one_line(err).startswith(f"scenes/x.toml: {message}")
+
+
+ROOT = Path(__file__).resolve().parents[1]
+SHIPPED = sorted(str(p.relative_to(ROOT)) for folder in ("scenes", "coupling/scenes", "tests/data")
+                 for p in (ROOT / folder).rglob("*.toml"))
+
+
+class _UnbuiltSolver:
+    """What SPHComponent reads of a solver to list its ports, without building any particles."""
+
+    def __init__(self, scene):
+        self.scene, self.dim = scene, scene.dim
+        self.jets = type("Jets", (), {"names": [x.name for x in scene.sources]})()
+
+    def want_force(self, group: str) -> None:
+        pass
+
+
+@pytest.mark.filterwarnings("ignore:.*do not fit depth")  # the seed's (T, L) pairs, `wins` decides
+@pytest.mark.parametrize("path", SHIPPED)
+def test_every_shipped_scene_loads_within_the_ranges(path, monkeypatch):
+    import sph_core.solver
+    import coupling.sph_component
+    from coupling.cosim import load_cosim
+
+    file = ROOT / path
+    if "coupling" in read_toml(file):
+        monkeypatch.setattr(sph_core.solver, "Solver", _UnbuiltSolver)  # SPH scenes load; no particles built
+        monkeypatch.setattr(coupling.sph_component, "Monitors", lambda solver: None)
+        cosim = load_cosim(file)
+        assert cosim.settings.steps >= 1 and cosim.connections
+    else:
+        assert load_scene(file).dx > 0

@@ -2,6 +2,7 @@
 the run that wrote it, on another thread count too (the solver, the sand column's collapse,
 `kolk run --resume`), and a checkpoint of another scene is refused."""
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import h5py
@@ -95,6 +96,38 @@ def test_kolk_run_resumed_from_its_checkpoint_writes_what_one_run_through_writes
     assert "resumed from" in (tmp_path / "split" / "run.log").read_text()
     pvd = [(tmp_path / d / "particles.pvd").read_text() for d in ("through", "split")]
     assert pvd[0] == pvd[1] and pvd[0].count("<DataSet") == 6
+
+
+def test_a_run_stopped_between_outputs_goes_on_bit_for_bit(tmp_path):
+    """A signal's stop lands between output times: the checkpoint is written there."""
+    from sph_core.interrupt import Interrupted
+
+    through = run_scene(dambreak_scene(0.1), tmp_path / "through", progress=False)
+    calls = iter(range(10 ** 6))
+    with pytest.raises(Interrupted) as stopped:
+        run_scene(dambreak_scene(0.1), tmp_path / "split", progress=False, stop=lambda: next(calls) >= 150)
+    summary = json.loads((tmp_path / "split" / "run.json").read_text())
+    assert 0.0 < stopped.value.t < 0.1 and summary["status"] == f"interrupted at t = {stopped.value.t:.6g} s"
+    again = run_scene(dambreak_scene(0.1), tmp_path / "split", progress=False, resume=True)
+    assert again["resumed_from"] == stopped.value.t and again["steps"] + summary["steps"] == through["steps"]
+    a, b = (read_timeseries(tmp_path / d / "timeseries.h5") for d in ("through", "split"))
+    assert a.keys() == b.keys() and all(np.array_equal(a[k], b[k]) for k in a)
+    with h5py.File(tmp_path / "split" / "snapshots" / "snap_00005.h5") as f, \
+            h5py.File(tmp_path / "through" / "snapshots" / "snap_00005.h5") as g:
+        assert np.array_equal(f["position"][()], g["position"][()])
+
+
+def test_the_scenes_checkpoint_interval_adds_checkpoints_between_snapshots(tmp_path, monkeypatch):
+    import sph_core.run
+
+    written = []
+    monkeypatch.setattr(sph_core.run, "write_checkpoint", lambda path, solver, records: written.append(solver.t))
+    run_scene(dambreak_scene(0.1), tmp_path / "a", progress=False)
+    assert written == pytest.approx([0.02, 0.04, 0.06, 0.08, 0.1])  # at the snapshots
+    written.clear()
+    scene = dambreak_scene(0.1)
+    run_scene(replace(scene, checkpoint_every=1e-9), tmp_path / "b", progress=False)
+    assert written == pytest.approx([0.01 * k for k in range(1, 11)])  # at every monitor sample too
 
 
 def test_resume_without_a_checkpoint_is_an_error(tmp_path, capsys):

@@ -158,21 +158,35 @@ def wait_for(path: Path, text: str | None, process, timeout: float = 120.0) -> N
     (ROOT / "scenes" / "dambreak_2d.toml", [], signal.SIGTERM, ("run.log", "built ")),
 ])
 def test_a_signal_stops_at_a_step_with_a_checkpoint_and_says_how_to_resume(scene, args, sig, started, tmp_path):
-    run = subprocess.Popen(kolk("run", scene, *args, "--until", "300", "--out", tmp_path, "--quiet"),
+    run = subprocess.Popen(kolk("run", scene, *args, "--until", "300", "--out", tmp_path, "--quiet", "--json"),
                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     wait_for(tmp_path / started[0], started[1], run)
     time.sleep(0.3)
     run.send_signal(sig)
-    _, err = run.communicate(timeout=120)
+    out, err = run.communicate(timeout=120)
     assert run.returncode == 128 + sig
     status = run_json(tmp_path)["status"]
-    assert status.startswith("interrupted at t = ")
+    assert status.startswith("interrupted at t = ") and json.loads(out.splitlines()[-1])["status"] == status
     assert status in (tmp_path / "run.log").read_text()
     assert len(err.strip().splitlines()) == 1 and err.strip().endswith("--resume")
     t = float(status.split("= ")[1].split(" s")[0])
     with h5py.File(tmp_path / "checkpoint.h5") as f:  # the checkpoint holds the state at that time
         saved = f["master/n"][()] * 0.1 if "master/n" in f else f["state/t"][()]
     assert saved == pytest.approx(t, rel=1e-5)  # the status prints 6 digits
+
+
+def test_a_second_signal_acts_at_once():
+    from sph_core.interrupt import StopRequest
+
+    with StopRequest() as stop:
+        assert not stop()
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.01)
+        assert stop() and stop.signum == signal.SIGINT  # the first one only asks
+        with pytest.raises(KeyboardInterrupt):
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.01)
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
 
 
 # --- SIGKILL anywhere ----------------------------------------------------------------------

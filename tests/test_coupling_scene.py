@@ -63,7 +63,7 @@ def test_settings_are_read_with_their_defaults():
     ("components.ship", {"drag_coef": 1.0}, "quay.toml: components.ship.drag_coef = 1.0: unknown key"),
     ("components.ship", {"ship_mass": "heavy"}, "quay.toml: components.ship.ship_mass = 'heavy': expected a number"),
     ("components.ship", {"ship_mass": -1.0},
-     "quay.toml: components.ship: ShipParameters.ship_mass must be positive, got -1.0"),
+     "quay.toml: components.ship.ship_mass = -1.0: must be positive"),
     ("components.fluid", {"coefficient": None}, "quay.toml: components.fluid.coefficient: required key is missing"),
     ("components.ship", {"type": "fmu", "path": "missing.fmu"},
      "quay.toml: components.ship.path = 'missing.fmu': FMU file missing.fmu: does not exist"),

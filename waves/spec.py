@@ -6,10 +6,10 @@ gives one of them, or both together with `wins` naming the one to keep (NOTES.md
 seed's short wave, T = 2.5 s with lambda = 10 m in 3 m of water, is impossible).
 
 Scene table keys (a TOML table such as [wave]):
-    depth       still-water depth above the paddle pivot [m]          (required)
-    height      wave height H, crest to trough [m]                   (required)
-    period      wave period T [s]                                     (this and/or wavelength)
-    wavelength  wavelength L [m]
+    depth       still-water depth above the paddle pivot [m]          (required; 0.01 to 1e4 m)
+    height      wave height H, crest to trough [m]                   (required; below the Miche limit)
+    period      wave period T [s]                                     (this and/or wavelength; 0.1 to 100 s)
+    wavelength  wavelength L [m]                                      (0.01 to 1e6 m, its period 0.1 to 100 s)
     wins        "period" or "wavelength": which to keep when both are given
 """
 from __future__ import annotations
@@ -27,6 +27,16 @@ _REPORTED_MISMATCH = 1e-9  # smaller relative mismatches are round-off, not wort
 
 _KEYS = ("depth", "height", "period", "wavelength", "wins")
 _WINS = ("period", "wavelength")
+
+# What a paddle can make, for any real harbour or laboratory wave: name -> (low, high, unit, why),
+# each value > 0 as well. The height's upper bound is the Miche limit (below 0.9 depth).
+RANGES = {
+    "depth": (0.01, 1.0e4, "m", "a 1 cm flume to the deep ocean"),
+    "height": (0.0, None, "m", "up to the Miche breaking limit"),
+    "period": (0.1, 100.0, "s", "gravity waves: ripples below 0.1 s are capillary, swell and "
+                                "infragravity waves stay below 100 s"),
+    "wavelength": (0.01, 1.0e6, "m", "a period of 0.1 to 100 s at any depth"),
+}
 
 
 class WaveSpecError(ValueError):
@@ -91,6 +101,9 @@ class RegularWave:
         for name, value in (("depth", depth), ("height", height), ("period", period), ("wavelength", wavelength)):
             if value is not None and not (math.isfinite(value) and value > 0.0):
                 raise WaveSpecError(f"{source}: {name} must be finite and positive, got {value!r}")
+            problem = None if value is None else range_problem(name, value)
+            if problem:
+                raise WaveSpecError(f"{source}: {name} {problem}, got {value!r}")
 
         warning = None
         if period is not None and wavelength is not None:
@@ -102,6 +115,9 @@ class RegularWave:
         else:
             kept, period = "wavelength", float(dispersion.period_from_wavelength(wavelength, depth, g))
 
+        if kept == "wavelength" and range_problem("period", period):
+            raise WaveSpecError(f"{source}: wavelength {wavelength:g} m gives a period of {period:.4g} s at depth "
+                                f"{depth:g} m: the period {range_problem('period', period)}")
         wave = cls(float(depth), float(height), float(period), float(wavelength), kept, warning, g)
         if wave.height >= wave.miche_height:
             raise WaveSpecError(
@@ -159,6 +175,16 @@ class RegularWave:
     def flap_angle_amplitude(self) -> float:
         """theta0 = atan(S / 2h) [rad] for a flap hinged at the bottom of the water column."""
         return float(wavemaker.flap_angle_amplitude(self.stroke("flap"), self.depth))
+
+
+def range_problem(name: str, value: float) -> str | None:
+    """Why a positive `value` of `name` (a key of RANGES) is out of its range, or None."""
+    low, high, unit, why = RANGES[name]
+    if value < low:
+        return f"must be >= {low:g} {unit} ({why})"
+    if high is not None and value > high:
+        return f"must be <= {high:g} {unit} ({why})"
+    return None
 
 
 def _number(table: Mapping[str, Any], name: str, source: str) -> float | None:

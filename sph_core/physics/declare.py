@@ -4,8 +4,11 @@ declarations; scene loading, the solver's set-up, checkpoints, `kolk bench` and 
 reference all read them."""
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any, Callable
+
+from sph_core.schema import bound_text, number_text
 
 REQUIRED = object()  # a parameter without a default
 
@@ -26,17 +29,39 @@ class Param:
     positive: bool = False  # > 0
     choices: tuple = ()
     pad: bool = False  # a vector padded to 3 numbers (z = 0 in 2D)
+    max: float | None = None  # inclusive upper bound; of a vector: of its magnitude
+    why: str = ""  # why the bounds are what they are, for the message of a value beyond them
 
     def read(self, table, dim: int):
         default = None if self.default is REQUIRED else self.default
         if self.kind == "vector":
             v = table.vector(self.name, dim) if self.default is REQUIRED else table.vector(self.name, dim, default(dim))
+            size = math.hypot(*v)
+            if self.max is not None and not size <= self.max:
+                raise table.fail(self.name, list(v), f"its magnitude {size:g}{self._unit()} "
+                                 + bound_text("<=", self.max, self.unit, self.why))
             return tuple(v) + (0.0,) * (3 - dim) if self.pad else tuple(v)
         if self.kind == "choice":
             return table.string(self.name, default, choices=self.choices)
+        bounds = dict(min=self.min, max=self.max, positive=self.positive, unit=self.unit, why=self.why)
         if self.default is REQUIRED:
-            return table.number(self.name, min=self.min, positive=self.positive)
-        return table.number(self.name, default, min=self.min, positive=self.positive)
+            return table.number(self.name, **bounds)
+        return table.number(self.name, default, **bounds)
+
+    def _unit(self) -> str:
+        return f" {self.unit}" if self.unit and self.unit != "1" else ""
+
+    def range_text(self) -> str:
+        """The values allowed, for the scene reference: "0 to 1", "> 0", "magnitude <= 1e+04"; "" if any."""
+        if self.kind == "vector":
+            return "" if self.max is None else f"magnitude <= {number_text(self.max)}"
+        low = "> 0" if self.positive and self.min is None else (
+            None if self.min is None else f">= {number_text(self.min)}")
+        if self.max is None:
+            return low or ""
+        if self.min is not None:
+            return f"{number_text(self.min)} to {number_text(self.max)}"
+        return f"{low}, <= {number_text(self.max)}" if low else f"<= {number_text(self.max)}"
 
     def default_text(self) -> str:
         if self.default is REQUIRED:

@@ -32,11 +32,15 @@ def _add_body_force(gravity, a):
     return a[0] + gravity.gx, a[1] + gravity.gy, a[2] + gravity.gz
 
 
+G_MAX = 1.0e4  # largest magnitude of g [m/s^2]
+
+
 def default_g(dim: int) -> list:
     return [0.0] * (dim - 1) + [-G]
 
 
 EFFECT = Effect(
     "gravity", "a uniform body force per unit mass", lambda setup, e: Gravity(*setup.gravity),
-    params=(Param("g", default_g, "m/s^2", "acceleration vector (dim numbers)", kind="vector"),),
+    params=(Param("g", default_g, "m/s^2", "acceleration vector (dim numbers)", kind="vector", max=G_MAX,
+                  why="a geotechnical centrifuge reaches ~ 300 g = 3000 m/s^2"),),
     seed="f of eq. 3")

@@ -60,4 +60,5 @@ def _diffusion_rate(diff, dd):
 EFFECT = Effect(
     "density_diffusion", "delta-SPH density diffusion with the hydrostatic correction (Fourtakas et al. 2019)",
     lambda setup, e: density_diffusion_for(e["delta"], setup.h, setup.eos, setup.gravity),
-    params=(Param("delta", DELTA, "1", "delta of the diffusive term", min=0.0),), seed="not in the seed")
+    params=(Param("delta", DELTA, "1", "delta of the diffusive term", min=0.0, max=1.0,
+                    why="delta-SPH uses ~ 0.1"),), seed="not in the seed")

@@ -140,6 +140,8 @@ def _check(parsed, table, materials, source):
 EFFECT = Effect(
     "gradient_correction", "Bonet-Lok corrected kernel gradients in the pressure force",
     lambda setup, e: GradientCorrection(e["fade"], e["full"]),
-    params=(Param("fade", FADE, "1", "kernel sum at and below which the correction is off", min=0.0),
-            Param("full", FULL, "1", "kernel sum from which it is applied in full")),
+    params=(Param("fade", FADE, "1", "kernel sum at and below which the correction is off", min=0.0, max=1.5,
+                  why="a full kernel sum is 1"),
+            Param("full", FULL, "1", "kernel sum from which it is applied in full", min=0.0, max=1.5,
+                  why="a full kernel sum is 1")),
     fields=(Field("corr", 6),), check=_check, seed="not in the seed")

@@ -147,9 +147,12 @@ def _check(parsed, table, materials, source):
 EFFECT = Effect(
     "suspension", "Chezy suspension-layer viscosity blended by the soil concentration", None,
     params=(Param("model", "chezy", "", "suspension law", kind="choice", choices=("chezy",)),
-            Param("cf", CF, "1", "Chezy friction coefficient C_f", min=0.0),
-            Param("lower", LOWER, "1", "concentration below which the blend is wetted", positive=True),
-            Param("upper", UPPER, "1", "concentration above which the blend is dry", positive=True)),
+            Param("cf", CF, "1", "Chezy friction coefficient C_f", min=0.0, max=1.0,
+                  why="0.007 to 0.03 recommended"),
+            Param("lower", LOWER, "1", "concentration below which the blend is wetted", positive=True, max=1.0,
+                  why="a concentration is a fraction"),
+            Param("upper", UPPER, "1", "concentration above which the blend is dry", positive=True, max=1.0,
+                  why="a concentration is a fraction")),
     needs=("viscosity", "soil"), fields=(Field("conc", 0, CARRIED),), check=_check, variant_key="model",
     variants={"chezy": Variant(lambda setup, e: chezy_for(setup.scene.materials, e["cf"], e["lower"], e["upper"]))},
     seed="eqs. 15-16", variable_viscosity=True)

@@ -51,7 +51,8 @@ def _turbulent_viscosity(turb, rho, s_star):
 EFFECT = Effect(
     "turbulence", "Smagorinsky eddy viscosity mu_t added to mu", None,
     params=(Param("model", "smagorinsky", "", "closure", kind="choice", choices=("smagorinsky",)),
-            Param("cs", CS, "1", "Smagorinsky constant C_S", min=0.0)),
+            Param("cs", CS, "1", "Smagorinsky constant C_S", min=0.0, max=1.0,
+                  why="C_S is 0.1 to 0.2 in use")),
     needs=("viscosity",), variant_key="model",
     variants={"smagorinsky": Variant(lambda setup, e: smagorinsky_for(e["cs"], setup.h))}, seed="eqs. 8-9",
     variable_viscosity=True)

@@ -40,5 +40,6 @@ def _xsph_store(xsph, s, movable_i, out, i):
 
 EFFECT = Effect(
     "xsph", "XSPH drift correction towards the neighbours' mean velocity", lambda setup, e: XSPH(e["eps"]),
-    params=(Param("eps", EPS, "1", "smoothing factor eps", min=0.0),),
+    params=(Param("eps", EPS, "1", "smoothing factor eps", min=0.0, max=1.0,
+                  why="eps > 1 drives a particle past its neighbours' mean velocity"),),
     fields=(Field("xsph_dv", 3),), seed="eq. 13 (Monaghan's sign, NOTES.md item 4)")
