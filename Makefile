@@ -16,7 +16,7 @@ $(STAMP): pyproject.toml
 venv: $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/kolk run scenes/unberthing_2d.toml --out runs/demo
+	$(BIN)/kolk run scenes/unberthing_2d.toml --out runs/demo --overwrite
 	$(BIN)/kolk report runs/demo
 
 test: $(STAMP)

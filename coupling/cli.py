@@ -3,12 +3,15 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import shlex
 import sys
+import warnings
 from pathlib import Path
 
-from sph_core.interrupt import Interrupted, StopRequest
-from sph_core.schema import SceneError
+from coupling.cli_run import cmd_run, spacing, wall_seconds
+from sph_core.interrupt import Interrupted
+from sph_core.schema import SceneError, UsageError
 
 STUDIES = ("stability", "accuracy")
 VALIDATION_CASES = ("hydrostatic", "dambreak", "couette", "granular_collapse", "sand-column", "louvain",
@@ -19,7 +22,7 @@ def _emit_json(obj) -> None:
     print(json.dumps(obj, default=float))
 
 
-def _print_result(args, result: dict, describe) -> int:
+def print_result(args, result: dict, describe) -> int:
     """The command's figures: one JSON line with --json, else describe(result)."""
     if args.json:
         _emit_json(result)
@@ -35,84 +38,6 @@ def _times(text: str) -> list[float]:
         raise argparse.ArgumentTypeError(f"--times = {text!r}: expected numbers separated by commas") from None
 
 
-def _is_coupled(path: Path) -> bool:
-    from sph_core.schema import read_toml
-
-    return "coupling" in read_toml(path)
-
-
-def _spacing(text: str):
-    """--dx: a number, or NAME=NUMBER for one SPH component of a coupled scene."""
-    name, _, value = text.rpartition("=")
-    try:
-        number = float(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"--dx = {text!r}: expected a spacing [m], or NAME=SPACING") from None
-    return (name, number) if name else number
-
-
-def _wall_seconds(text: str) -> float:
-    """--checkpoint-every: seconds, or a number with s, min or h."""
-    for unit, factor in (("ms", 1e-3), ("min", 60.0), ("h", 3600.0), ("s", 1.0), ("", 1.0)):
-        if text.endswith(unit):
-            try:
-                value = float(text[: len(text) - len(unit)]) * factor
-            except ValueError:
-                break
-            if value > 0:
-                return value
-            break
-    raise argparse.ArgumentTypeError(f"--checkpoint-every = {text!r}: expected a wall time > 0, e.g. 300, 300s, 5min, 1h")
-
-
-def _set_threads(args) -> None:
-    if args.threads is None:
-        return
-    import numba
-
-    if not 1 <= args.threads <= numba.config.NUMBA_NUM_THREADS:
-        raise SceneError(f"--threads = {args.threads}: must be between 1 and {numba.config.NUMBA_NUM_THREADS} "
-                         "(the cores numba sees)")
-    numba.set_num_threads(args.threads)
-
-
-def cmd_run_coupled(args) -> int:
-    from coupling.cosim import cosim_from_dict, run_cosim, with_run_options
-    from sph_core.schema import read_toml
-
-    data = with_run_options(read_toml(args.scene), str(args.scene), until=args.until, dx=args.dx, vtk=args.vtk)
-    cosim = cosim_from_dict(data, str(args.scene), args.scene.parent)
-    out = args.out or Path("runs") / args.scene.stem
-    with StopRequest() as stop:
-        run_cosim(cosim, out=out, progress=not args.quiet, max_steps=args.steps, resume=args.resume,
-                  checkpoint_every=args.checkpoint_every, stop=stop)
-    summary = json.loads((Path(out) / "run.json").read_text())  # written by run_cosim
-    return _print_result(args, summary, lambda r: (
-        f"coupled run of {', '.join(r['components'])}: {r['macro_steps']} macro steps "
-        f"to t = {r['sim_time']:.4g} s in {r['wall_s']:.1f} s; {r['status']}; output in {out}"))
-
-
-def cmd_run(args) -> int:
-    from sph_core.run import run_scene
-    from sph_core.scene import load_scene
-
-    if args.steps is not None and args.steps < 1:
-        raise SceneError(f"{args.scene}: --steps = {args.steps}: must be >= 1")
-    _set_threads(args)
-    if _is_coupled(args.scene):
-        return cmd_run_coupled(args)
-    if isinstance(args.dx, tuple):
-        raise SceneError(f"{args.scene}: --dx = {args.dx[0]}={args.dx[1]:g}: a plain scene has one spacing; give a number")
-    scene = load_scene(args.scene).with_overrides(dx=args.dx, end_time=args.until, vtk=args.vtk or None)
-    out = args.out or Path("runs") / scene.name
-    with StopRequest() as stop:
-        summary = run_scene(scene, out, max_steps=args.steps, progress=not args.quiet, resume=args.resume,
-                            checkpoint_every=args.checkpoint_every, stop=stop)
-    return _print_result(args, summary, lambda r: (
-        f"{r['particles']} particles, {r['steps']} steps to t = {r['sim_time']:.4g} s in {r['wall_s']:.1f} s "
-        f"({r['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s); {r['status']}; output in {out}"))
-
-
 def cmd_validate(args) -> int:
     import importlib
 
@@ -121,11 +46,11 @@ def cmd_validate(args) -> int:
     extra = {}
     if args.wave:
         if args.case != "wave-tank":
-            raise SceneError(f"validate {args.case}: --wave = {args.wave!r}: only wave-tank has waves")
+            raise UsageError(f"validate {args.case}: --wave = {args.wave!r}: only wave-tank has waves")
         extra["waves"] = [args.wave]
     result = case.run(dx=args.dx, out=args.out or Path("runs") / "validate" / module,
                       progress=not args.quiet, **extra)
-    return _print_result(args, result, case.describe)
+    return print_result(args, result, case.describe)
 
 
 def cmd_study(args) -> int:
@@ -135,20 +60,20 @@ def cmd_study(args) -> int:
     extra = {}
     if args.cases:
         if args.study != "accuracy":
-            raise SceneError(f"study {args.study}: --cases = {args.cases!r}: only the accuracy study has cases")
+            raise UsageError(f"study {args.study}: --cases = {args.cases!r}: only the accuracy study has cases")
         extra["cases"] = [c.strip() for c in args.cases.split(",") if c.strip()]
         unknown = sorted(set(extra["cases"]) - set(case.CASES))
         if unknown:
-            raise SceneError(f"study accuracy: --cases = {args.cases!r}: no case {', '.join(unknown)} "
+            raise UsageError(f"study accuracy: --cases = {args.cases!r}: no case {', '.join(unknown)} "
                              f"(cases: {', '.join(case.CASES)})")
     result = case.run(out=args.out or Path("runs") / "study" / args.study, quick=args.quick, **extra)
-    return _print_result(args, result, case.describe)
+    return print_result(args, result, case.describe)
 
 
 def cmd_effects(args) -> int:
     from sph_core.effects import describe_table, markdown, table
 
-    return _print_result(args, table(), lambda r: markdown() if args.markdown else describe_table())
+    return print_result(args, table(), lambda r: markdown() if args.markdown else describe_table())
 
 
 def cmd_bench(args) -> int:
@@ -158,12 +83,12 @@ def cmd_bench(args) -> int:
         if args.suite:
             from sph_core.bench_suite import describe_suite, suite
 
-            return _print_result(args, suite(quick=args.quick), describe_suite)
+            return print_result(args, suite(quick=args.quick), describe_suite)
         if args.profile:
             from sph_core.profile import describe_profile, profile_steps
 
             solver = b.warmed_solver(args.case, args.particles, args.off, args.threads, skin=args.skin)
-            return _print_result(args, profile_steps(solver, args.steps or 100), describe_profile)
+            return print_result(args, profile_steps(solver, args.steps or 100), describe_profile)
         if args.shares:
             result = b.shares(particles=args.particles, threads=args.threads, case=args.case,
                               steps=args.steps or 200, skin=args.skin)
@@ -173,29 +98,30 @@ def cmd_bench(args) -> int:
     except ValueError as e:
         print(f"kolk bench: error: {e}", file=sys.stderr)
         return 2
-    return _print_result(args, result, b.describe)
+    return print_result(args, result, b.describe)
 
 
 def cmd_report(args) -> int:
     from coupling.report import describe, report
 
     result = report(args.run, times=args.times, vtk=args.vtk)
-    return _print_result(args, result, describe)
+    return print_result(args, result, describe)
 
 
 def parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="kolk", description="Seabed scour by coupled SPH, ship and wave models.")
+    ap = argparse.ArgumentParser(prog="kolk", description="Seabed scour by coupled SPH, ship and wave models.",
+                                 epilog="--debug, anywhere on the line: show the traceback of an error")
     sub = ap.add_subparsers(dest="command", required=True)
 
     r = sub.add_parser("run", help="run a scene (TOML)")
     r.add_argument("scene", type=Path)
-    r.add_argument("--dx", type=_spacing, help="particle spacing [m], overrides the scene (a coupled scene: its SPH "
+    r.add_argument("--dx", type=spacing, help="particle spacing [m], overrides the scene (a coupled scene: its SPH "
                    "component's; NAME=SPACING where it has several)")
     r.add_argument("--until", type=float, help="end time [s], overrides the scene")
     r.add_argument("--steps", type=int, help="stop after this many steps (a coupled scene: macro steps), "
                    "with a checkpoint to --resume from")
     r.add_argument("--threads", type=int, help="numba threads (default: all cores)")
-    r.add_argument("--checkpoint-every", type=_wall_seconds, metavar="WALL_TIME",
+    r.add_argument("--checkpoint-every", type=wall_seconds, metavar="WALL_TIME",
                    help="also write a checkpoint at this wall-time interval, e.g. 300, 5min, 1h (default: the "
                    "scene's checkpoint_every, else 10min; checkpoints are written at every snapshot too)")
     r.add_argument("--out", type=Path, help="output folder (default runs/<scene name>)")
@@ -204,6 +130,12 @@ def parser() -> argparse.ArgumentParser:
     r.add_argument("--vtk", action="store_true", help="also write snapshots as ParaView files")
     r.add_argument("--resume", action="store_true", help="go on from the checkpoint that a run of the same scene "
                    "left in --out (--until may extend it)")
+    r.add_argument("--overwrite", action="store_true", help="replace the run that --out holds (by default an --out "
+                   "holding a run is refused unless --resume)")
+    r.add_argument("--dry-run", action="store_true", help="print the pre-flight estimate (particles, memory, steps, "
+                   "a wall-time guess from this machine's speed) and stop")
+    r.add_argument("--force", action="store_true", help="run even where the estimate exceeds the machine's memory "
+                   "or the limit of 10 million steps")
     r.set_defaults(handler=cmd_run)
 
     v = sub.add_parser("validate", help="run a validation case against its reference")
@@ -273,15 +205,41 @@ def parser() -> argparse.ArgumentParser:
     return ap
 
 
+def _known(error: BaseException) -> bool:
+    """An error of kolk's own (or of the machine: a file, memory), told in one line; anything else
+    is a bug. The classes are looked up only in modules already imported."""
+    classes = [("coupling.component", "ComponentError"), ("sph_core.solver", "SimulationError"),
+               ("ship_dynamics.errors", "FmuError")]
+    known = [getattr(sys.modules[m], c) for m, c in classes if m in sys.modules]
+    return isinstance(error, (OSError, MemoryError, *known))
+
+
+def _report_bug(args, error: BaseException) -> str:
+    """Where the traceback of an unexpected error went: the run's log, else a file of its own."""
+    import tempfile
+    import traceback
+
+    text = "".join(traceback.format_exception(error))
+    log = Path(args.out or "") / "run.log" if getattr(args, "out", None) else None
+    path = log if log is not None and log.is_file() else Path(tempfile.gettempdir()) / f"kolk-traceback-{os.getpid()}.txt"
+    with open(path, "a", encoding="utf-8") as f:
+        f.write(f"internal error:\n{text}")
+    return str(path)
+
+
 def main(argv=None) -> int:
+    """kolk's entry point: one line for every error (exit 1; 2 for an option that cannot apply),
+    the traceback only with --debug or, for a bug, in a file named in that line."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    debug = "--debug" in argv
+    if not debug:  # a warning is one line too
+        warnings.formatwarning = lambda message, *_args, **_kw: f"kolk: warning: {' '.join(str(message).split())}\n"
+    argv = [a for a in argv if a != "--debug"]
     args = parser().parse_args(argv)
     try:
         return args.handler(args)
-    except SceneError as e:
-        print(f"kolk: error: {e}", file=sys.stderr)
-        return 2
     except Interrupted as e:
-        words = ["kolk", *(sys.argv[1:] if argv is None else argv)]
+        words = ["kolk", *argv]
         words += [] if args.resume else ["--resume"]
         words += [] if args.out else ["--out", str(e.out)]
         print(f"kolk: {e}; checkpoint written; go on with: {shlex.join(words)}", file=sys.stderr)
@@ -292,6 +250,16 @@ def main(argv=None) -> int:
         print("kolk: stopped at once (a second interrupt); --resume goes on from the latest checkpoint",
               file=sys.stderr)
         return 130
+    except Exception as e:
+        if debug:
+            raise
+        if isinstance(e, SceneError) or _known(e):
+            print(f"kolk: error: {' '.join(str(e).split())}", file=sys.stderr)
+            return 2 if isinstance(e, UsageError) else 1
+        print(f"kolk: internal error, a bug in kolk: {type(e).__name__}: {' '.join(str(e).split())[:300]}; please "
+              f"report it on the kolk issue tracker with the traceback, written to {_report_bug(args, e)}",
+              file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

@@ -39,7 +39,7 @@ from sph_core.checkpoint import CheckpointClock, stopped_status
 from sph_core.interrupt import Interrupted, failure_status
 from sph_core.output import write_h5
 from sph_core.runlog import RunLog, peak_rss_bytes
-from sph_core.schema import SceneError, Table, read_toml
+from sph_core.schema import SceneError, Table, UsageError, read_toml
 
 DEFAULT_ORDER = "gauss-seidel"  # coupling order when [coupling] names none
 DEFAULT_INPUTS = "hold"  # input treatment inside a macro step when [coupling] names none
@@ -96,17 +96,28 @@ def _settings(t: Table, names: list[str]) -> MasterSettings:
     return MasterSettings(H, steps, tuple(sequence), order, inputs, start)
 
 
-def cosim_from_dict(data: Mapping, source: str = "<scene>", base_dir: str | Path = ".") -> CoSim:
-    """Check a parsed coupled scene and make its components; every failure is a one-line SceneError."""
+def _head(data: Mapping, source: str) -> tuple[Table, Table, Table, MasterSettings]:
+    """The scene's root, [coupling] and [components] tables, and the master's settings, checked."""
     root = Table(dict(data), source)
     coupling = root.table("coupling")
-    name = coupling.string("name", Path(source).stem)
-    description = coupling.string("description", "")
     tables = root.table("components")
     names = list(tables.data)
     if not names:
         raise SceneError(f"{source}: components: at least one [components.<name>] table is needed")
-    settings = _settings(coupling, names)
+    return root, coupling, tables, _settings(coupling, names)
+
+
+def cosim_settings(data: Mapping, source: str = "<scene>") -> MasterSettings:
+    """The master's settings of a parsed coupled scene, checked, its components not built."""
+    return _head(data, source)[3]
+
+
+def cosim_from_dict(data: Mapping, source: str = "<scene>", base_dir: str | Path = ".") -> CoSim:
+    """Check a parsed coupled scene and make its components; every failure is a one-line SceneError."""
+    root, coupling, tables, settings = _head(data, source)
+    names = list(tables.data)
+    name = coupling.name("name", Path(source).stem)
+    description = coupling.string("description", "")
     record = coupling.raw("record", [])
     every = coupling.number("checkpoint_every", None, positive=True)
     coupling.done()
@@ -130,26 +141,42 @@ def with_run_options(data: Mapping, source: str, until: float | None = None, dx=
         if isinstance(H, (int, float)) and isinstance(start, (int, float)) and H >= MACRO_STEP_MIN and until > start:
             steps = round((until - start) / H)
             if abs(steps * H - (until - start)) > _WHOLE_STEPS * max(1.0, abs(until)):
-                raise SceneError(f"{source}: --until = {until:g}: must be start_time = {start:g} s plus a whole "
+                raise UsageError(f"{source}: --until = {until:g}: must be start_time = {start:g} s plus a whole "
                                  f"number of macro steps of {H:g} s")
         data["coupling"]["end_time"] = until
     if dx is not None:
         name, value = dx if isinstance(dx, tuple) else (None, dx)
         if not sph:
-            raise SceneError(f"{source}: --dx: the scene has no SPH component (components: {', '.join(data['components'])})")
+            raise UsageError(f"{source}: --dx: the scene has no SPH component (components: {', '.join(data['components'])})")
         if name is None and len(sph) > 1:
-            raise SceneError(f"{source}: --dx = {value:g}: the scene has SPH components {', '.join(sph)}; "
+            raise UsageError(f"{source}: --dx = {value:g}: the scene has SPH components {', '.join(sph)}; "
                              "say which, e.g. --dx NAME=VALUE")
         if name is not None and name not in sph:
-            raise SceneError(f"{source}: --dx = {name}={value:g}: no SPH component {name!r} (SPH components: "
+            raise UsageError(f"{source}: --dx = {name}={value:g}: no SPH component {name!r} (SPH components: "
                              f"{', '.join(sph) or 'none'})")
         data["components"][name or sph[0]]["dx"] = value
     if vtk:
         if not sph:
-            raise SceneError(f"{source}: --vtk: the scene has no SPH component to write ParaView files of")
+            raise UsageError(f"{source}: --vtk: the scene has no SPH component to write ParaView files of")
         for name in sph:
             data["components"][name]["vtk"] = True
     return data
+
+
+def sph_scenes(data: Mapping, base_dir: str | Path) -> list:
+    """The SPH scenes of the sph components a parsed coupled scene names, loaded (not built) at
+    their dx, for the pre-flight estimate; a component table a factory would refuse is left out
+    (building the scene reports it, before anything is allocated)."""
+    from coupling.sph_component import scene_path
+    from sph_core.scene import load_scene
+
+    scenes = []
+    for table in dict(data.get("components", {})).values():
+        if isinstance(table, Mapping) and table.get("type") == "sph" and isinstance(table.get("scene"), str):
+            dx = table.get("dx")
+            scene = load_scene(scene_path(table["scene"], Path(base_dir)))
+            scenes.append(scene.with_overrides(dx=dx) if isinstance(dx, (int, float)) and dx > 0 else scene)
+    return scenes
 
 
 def load_cosim(scene: str | Path | Mapping) -> CoSim:
@@ -205,7 +232,7 @@ def run_cosim(cosim: CoSim, out: str | Path | None = None, progress: bool = Fals
     checkpoints, warning = checkpoint_plan(cosim, out, checkpoint_every)
     path = None if out is None else Path(out) / CHECKPOINT
     if resume and not (path is not None and path.is_file()):
-        raise SceneError(f"{out}: --resume: no {CHECKPOINT} there (a coupled run writes it at each snapshot)")
+        raise UsageError(f"{out}: --resume: no {CHECKPOINT} there (a coupled run writes it at each snapshot)")
     log = None
     if out is not None:
         remove_temporaries(Path(out))

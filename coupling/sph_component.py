@@ -30,6 +30,9 @@ from sph_core.monitors import UNITS, Monitors
 from sph_core.output import RunWriter
 
 
+SPAN_MAX = 1.0e4  # [m]: the most a 2D section may stand for
+
+
 class SPHComponent(Component):
     def __init__(self, solver, name: str = "sph", span: float = 1.0):
         self.solver = solver
@@ -167,6 +170,12 @@ class SPHComponent(Component):
         self.solver.restore_state(state)
 
 
+def scene_path(scene: str, base_dir: Path) -> Path:
+    """An SPH component's scene file: `scene` as given, relative to the coupled scene's folder."""
+    path = Path(scene)
+    return path if path.is_absolute() else Path(base_dir) / path
+
+
 def make_sph(name: str, table, base_dir: Path) -> SPHComponent:
     """[components.<name>] type = "sph": scene (SPH TOML, relative to the coupled scene),
     span [m] (2D: out-of-plane length the section stands for), dx [m] (optional override),
@@ -174,9 +183,8 @@ def make_sph(name: str, table, base_dir: Path) -> SPHComponent:
     from sph_core.scene import load_scene
     from sph_core.solver import Solver
 
-    path = Path(table.string("scene"))
-    path = path if path.is_absolute() else base_dir / path
-    span = table.number("span", 1.0, positive=True)
+    path = scene_path(table.string("scene"), base_dir)
+    span = table.number("span", 1.0, positive=True, max=SPAN_MAX, unit="m", why="the longest ship is 460 m")
     dx = table.number("dx", None, positive=True)
     vtk = table.boolean("vtk", False)
     scene = load_scene(path).with_overrides(dx=dx, vtk=vtk or None)

@@ -14,8 +14,8 @@ from sph_core.monitors import Monitors
 from sph_core.output import RunWriter
 from sph_core.runlog import RunLog, peak_rss_bytes
 from sph_core.scene import Scene
-from sph_core.schema import SceneError
-from sph_core.solver import Solver
+from sph_core.schema import UsageError
+from sph_core.solver import SimulationError, Solver
 
 SNAPSHOTS_PER_RUN = 10  # default snapshot count when a scene gives no interval
 SAMPLES_PER_RUN = 400  # default monitor sample count
@@ -23,8 +23,6 @@ SAME_TIME = 1e-9  # times closer than this fraction of end_time are one output t
 CHECKPOINT = "checkpoint.h5"  # in the output folder: the state at the latest snapshot
 
 
-class SimulationError(RuntimeError):
-    """The state became non-finite; outputs written so far are kept."""
 
 
 def next_output(k: int, t: float, interval: float, t_end: float) -> int:
@@ -47,7 +45,7 @@ def run_scene(scene: Scene, out: str | Path, *, max_steps: int | None = None,
     out = Path(out)
     checkpoint = out / CHECKPOINT
     if resume and not checkpoint.is_file():
-        raise SceneError(f"{out}: --resume: no {CHECKPOINT} there (a run writes it at each snapshot)")
+        raise UsageError(f"{out}: --resume: no {CHECKPOINT} there (a run writes it at each snapshot)")
     solver = solver or Solver(scene)
     monitors = Monitors(solver)  # at the start's state: scour is measured from the start's bed
     records = read_checkpoint(checkpoint, solver) if resume else None

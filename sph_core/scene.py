@@ -24,7 +24,7 @@ from sph_core.effects import parse_effects
 from sph_core.kernel import SUPPORT_PER_DX
 from sph_core.physics.eos.tait import MACH
 from sph_core.physics.soil.mohr_coulomb import COHESION, MU_MAX
-from sph_core.schema import REQUIRED, SceneError, Table, bound_text, is_numbers, read_toml
+from sph_core.schema import REQUIRED, SceneError, Table, UsageError, bound_text, is_numbers, read_toml
 
 BLOCK_KINDS = ("box", "tank", "polygon", "annulus", "hdf5")
 MOTION_KINDS = ("fixed", "constant", "table", "external")
@@ -187,7 +187,7 @@ class Scene:
         if dx is not None:
             why = "must be > 0" if not dx > 0 else dx_problem(dx, self.domain)
             if why:
-                raise SceneError(f"{self.source}: --dx = {dx!r}: {why}")
+                raise UsageError(f"{self.source}: --dx = {dx!r}: {why}")
             s = replace(s, dx=float(dx))
         if end_time is not None:
             why = "must be > 0" if not end_time > 0 else (
@@ -195,7 +195,7 @@ class Scene:
                 outputs_problem(end_time, s.snapshot_interval, "snapshots ([output] snapshot_interval)") or
                 outputs_problem(end_time, s.monitor_interval, "monitor records ([output] monitor_interval)"))
             if why:
-                raise SceneError(f"{self.source}: --until = {end_time!r}: {why}")
+                raise UsageError(f"{self.source}: --until = {end_time!r}: {why}")
             s = replace(s, end_time=float(end_time))
         return s
 
@@ -358,17 +358,9 @@ def _source(t: Table, dim: int, groups: set) -> Source:
 def _monitor_name(t: Table, taken: dict) -> str:
     """A monitor's name: a dataset name in timeseries.h5 (and a port of a coupled SPH component),
     unique and clear of the series every run writes. `taken`: names so far -> their keys."""
-    name = t.string("name")
+    name = t.name("name")
     why = None
-    if not name.strip():
-        why = "must not be empty"
-    elif name == ".":
-        why = "'.' cannot name an HDF5 dataset"
-    elif "/" in name:
-        why = "must hold no '/': HDF5 reads it as a path into groups"
-    elif any(ord(c) < 32 or ord(c) == 127 for c in name):
-        why = "must hold no control characters"
-    elif name in STANDARD_SERIES:
+    if name in STANDARD_SERIES:
         why = f"is a series every run writes to timeseries.h5 (reserved: {', '.join(STANDARD_SERIES)})"
     elif name in taken:
         why = f"{taken[name]} has this name already"
@@ -408,7 +400,7 @@ def scene_from_dict(data: dict, source: str = "<scene>") -> Scene:
     dim = s.integer("dim")
     if dim not in (2, 3):
         raise s.fail("dim", dim, "must be 2 or 3")
-    name = s.string("name")
+    name = s.name("name")
     dx = s.number("dx", positive=True)
     end_time = _range(s, "end_time", rng=END_TIME_RANGE, positive=True)
     description = s.string("description", "")

@@ -19,6 +19,10 @@ class SceneError(ValueError):
     """A scene that cannot run; the message is one line naming file, key and value."""
 
 
+class UsageError(SceneError):
+    """A command-line option that cannot apply to the scene or the command (exit status 2)."""
+
+
 BINARY_PROBE = 4096  # leading bytes searched for a NUL byte: a binary file, not a scene
 INTEGER_MAX = 1_000_000  # largest integer a scene key takes unless the key sets its own bound
 
@@ -138,8 +142,27 @@ class Table:
             return v
         if not isinstance(v, str):
             raise self.fail(name, v, "expected a string")
+        if "\0" in v:
+            raise self.fail(name, v, "must hold no NUL character")
         if choices is not None and v not in choices:
             raise self.fail(name, v, f"must be one of {sorted(choices)}")
+        return v
+
+    def name(self, key: str, default: Any = REQUIRED) -> str:
+        """A string that names a file, a folder or an HDF5 dataset: not empty, not '.' or '..',
+        without '/' or control characters."""
+        v = self.string(key, default)
+        why = None
+        if not v.strip():
+            why = "must not be empty"
+        elif v in (".", ".."):
+            why = f"{v!r} cannot name a file or an HDF5 dataset"
+        elif "/" in v:
+            why = "must hold no '/': it names a file or an HDF5 dataset"
+        elif any(ord(c) < 32 or ord(c) == 127 for c in v):
+            why = "must hold no control characters"
+        if why:
+            raise self.fail(key, v, why)
         return v
 
     def boolean(self, name: str, default: Any = REQUIRED) -> bool:

@@ -24,6 +24,13 @@ from sph_core.sources import Jets
 from sph_core.walls import WallGroups
 
 
+DT_COLLAPSE = 1e-6  # a step below this share of the acoustic limit h / c is a blow-up under way
+
+
+class SimulationError(RuntimeError):
+    """The state became non-finite or its time step collapsed; outputs written so far are kept."""
+
+
 class Solver:
     """Weakly compressible SPH (seed sec. 2) for one scene.
 
@@ -217,6 +224,8 @@ class Solver:
         while t_end - self.t > tol and (max_steps is None or taken < max_steps) and not (stop and stop()):
             remaining = t_end - self.t
             dt = self.stable_dt()
+            if not dt >= DT_COLLAPSE * self.h / self.eos.c:
+                raise SimulationError(self.collapse(dt))
             if remaining <= dt:
                 dt = remaining
             elif remaining < 2.0 * dt:
@@ -229,6 +238,14 @@ class Solver:
                 on_step(self)
         if abs(t_end - self.t) <= tol:
             self.t = t_end
+
+    def collapse(self, dt: float) -> str:
+        """What a collapsed time step of eq. 17 says."""
+        p = self.particles
+        speed = float(np.sqrt((p.vel[p.movable] ** 2).sum(axis=1)).max()) if p.movable.any() else 0.0
+        return (f"{self.scene.source}: the time step of eq. 17 collapsed to {dt:.3g} s at t = {self.t:.6g} s, "
+                f"step {self.steps} (h / c = {self.h / self.eos.c:.3g} s; fastest particle {speed:.3g} m/s): "
+                "the run is blowing up")
 
     # --- read-outs ----------------------------------------------------------------
     def non_finite(self) -> int:

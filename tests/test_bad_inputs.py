@@ -74,9 +74,9 @@ def test_a_scene_file_that_is_not_utf8_toml_is_named(tmp_path, raw, fragments):
 # --- 2. monitor names that cannot be a dataset of timeseries.h5 ----------------------------
 
 @pytest.mark.parametrize("name, why", [
-    ("", "must not be empty"), (".", "cannot name an HDF5 dataset"), ("a/b", "must hold no '/'"),
+    ("", "must not be empty"), (".", "cannot name a file or an HDF5 dataset"), ("a/b", "must hold no '/'"),
     ("time", "a series every run writes"), ("dt", "a series every run writes"),
-    ("x\x00y", "control characters"), ("probe", "monitors[0] has this name already"),
+    ("x\x00y", "must hold no NUL character"), ("x\ty", "control characters"), ("probe", "monitors[0] has this name already"),
 ])
 def test_monitor_names_are_checked_at_load(name, why):
     d = copy.deepcopy(SCENE)

@@ -147,7 +147,7 @@ def test_a_truncated_checkpoint_is_one_line(tmp_path, capsys):
     assert main(["run", str(scene), "--out", str(tmp_path), "--steps", "2", "--quiet"]) == 0
     path = tmp_path / "checkpoint.h5"
     path.write_bytes(path.read_bytes()[:3000])
-    assert main(["run", str(scene), "--out", str(tmp_path), "--resume", "--quiet"]) == 2
+    assert main(["run", str(scene), "--out", str(tmp_path), "--resume", "--quiet"]) == 1
     assert f"{path}: not a readable checkpoint (truncated or damaged?)" in capsys.readouterr().err
 
 

@@ -55,7 +55,7 @@ def test_bad_scene_is_one_line_error_without_traceback(tmp_path, edit, key):
     bad.write_text(edit(DEMO.read_text()))
     p = subprocess.run([sys.executable, "-m", "coupling.cli", "run", str(bad), "--out", str(tmp_path / "o")],
                        capture_output=True, text=True)
-    assert p.returncode == 2
+    assert p.returncode == 1  # 2: an option that cannot apply
     err = p.stderr.strip()
     assert "Traceback" not in err and len(err.splitlines()) == 1
     assert str(bad) in err and key in err

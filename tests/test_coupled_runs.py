@@ -135,11 +135,11 @@ def test_a_coupled_run_stopped_and_resumed_writes_what_one_run_through_writes(th
 
 def test_resume_refuses_another_scene_and_a_plain_checkpoint(through, tmp_path, capsys):
     copy = shutil.copytree(through, tmp_path / "copy")
-    assert main(["run", UNBERTHING, "--dx", "0.4", "--until", "1", "--out", copy, "--resume", "--quiet"]) == 2
+    assert main(["run", UNBERTHING, "--dx", "0.4", "--until", "1", "--out", copy, "--resume", "--quiet"]) == 1
     assert "checkpoint of another coupled scene" in capsys.readouterr().err
     plain = tmp_path / "plain"
     assert main(["run", ROOT / "scenes" / "dambreak_2d.toml", "--steps", "2", "--out", plain, "--quiet"]) == 0
-    assert main(["run", UNBERTHING, *COARSE, "--out", plain, "--resume", "--quiet"]) == 2
+    assert main(["run", UNBERTHING, *COARSE, "--out", plain, "--resume", "--quiet"]) == 1
     assert "checkpoint of a plain SPH run" in capsys.readouterr().err
 
 

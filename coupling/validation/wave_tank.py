@@ -35,7 +35,7 @@ import numpy as np
 from coupling.cosim import cosim_from_dict, run_cosim
 from coupling.validation.common import Stopwatch, load_run_files, pyplot, save_figure, save_run_files
 from sph_core.atomic import atomic_write_json
-from sph_core.schema import SceneError, read_toml
+from sph_core.schema import SceneError, UsageError, read_toml
 from waves.dispersion import group_velocity
 from waves.paddle import half_cosine_ramp
 from waves.reflection import harmonic_amplitude, separate
@@ -175,7 +175,7 @@ def run(dx: float | None = None, out: str | Path = "runs/validate/wave_tank", pr
     out = Path(out)
     for wave in waves:
         if wave not in WAVES:
-            raise SceneError(f"wave-tank: --wave = {wave!r}: expected one of {', '.join(WAVES)}")
+            raise UsageError(f"wave-tank: --wave = {wave!r}: expected one of {', '.join(WAVES)}")
     fresh = []
     for d in [dx] if dx else RESOLUTIONS:
         for wave in waves:

@@ -1,0 +1,160 @@
+"""`kolk run`: options checked and applied to plain and coupled scenes alike, the pre-flight
+estimate (sph_core.preflight) before anything is allocated, and an output folder that holds a
+run kept unless --resume or --overwrite says otherwise."""
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+from pathlib import Path
+
+from sph_core.interrupt import StopRequest
+from sph_core.schema import UsageError
+
+RUN_FILES = ("run.json", "checkpoint.h5", "timeseries.h5")  # an output folder holding any holds a run
+RUN_OUTPUTS = ("run.json", "run.log", "checkpoint.h5", "timeseries.h5", "particles.pvd", "snapshots", "vtk")
+
+
+def is_coupled(path: Path) -> bool:
+    from sph_core.schema import read_toml
+
+    return "coupling" in read_toml(path)
+
+
+def spacing(text: str):
+    """--dx: a number, or NAME=NUMBER for one SPH component of a coupled scene."""
+    name, _, value = text.rpartition("=")
+    try:
+        number = float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--dx = {text!r}: expected a spacing [m], or NAME=SPACING") from None
+    return (name, number) if name else number
+
+
+def wall_seconds(text: str) -> float:
+    """--checkpoint-every: seconds, or a number with s, min or h."""
+    for unit, factor in (("ms", 1e-3), ("min", 60.0), ("h", 3600.0), ("s", 1.0), ("", 1.0)):
+        if text.endswith(unit):
+            try:
+                value = float(text[: len(text) - len(unit)]) * factor
+            except ValueError:
+                break
+            if value > 0:
+                return value
+            break
+    raise argparse.ArgumentTypeError(f"--checkpoint-every = {text!r}: expected a wall time > 0, e.g. 300, 300s, 5min, 1h")
+
+
+def set_threads(args) -> None:
+    if args.threads is None:
+        return
+    import numba
+
+    if not 1 <= args.threads <= numba.config.NUMBA_NUM_THREADS:
+        raise UsageError(f"--threads = {args.threads}: must be between 1 and {numba.config.NUMBA_NUM_THREADS} "
+                         "(the cores numba sees)")
+    numba.set_num_threads(args.threads)
+
+
+def check_out(args, out: Path) -> None:
+    """Refuse an --out that holds a run unless --resume goes on with it or --overwrite replaces
+    it (its run outputs, and those of a coupled run's components, are removed first)."""
+    held = [name for name in RUN_FILES if (out / name).exists()]
+    if not held or args.resume or args.dry_run:
+        return
+    if not args.overwrite:
+        raise UsageError(f"{out}: holds a run ({', '.join(held)}): --resume goes on with it, --overwrite "
+                         "replaces it, or give another --out")
+    for folder in [out, *(p for p in out.iterdir() if p.is_dir() and (p / "snapshots").is_dir())]:
+        for name in RUN_OUTPUTS:
+            target = folder / name
+            if target.is_dir():
+                shutil.rmtree(target)
+            elif target.exists():
+                target.unlink()
+
+
+def preflight(args, scenes: list, end_time: float, macro_steps: int | None = None) -> dict:
+    """The estimate of a run of `scenes` to end_time; refused (with it) where it exceeds the
+    machine's memory or the step limit, unless --force; with --dry-run also a wall-time guess."""
+    from sph_core import preflight as pf
+
+    estimates = [pf.estimate(scene, end_time) for scene in scenes]
+    total = {"particles": sum(e.particles for e in estimates), "memory_bytes": sum(e.memory_bytes for e in estimates),
+             "steps": max((e.steps for e in estimates), default=0),
+             "dt": min((e.dt for e in estimates), default=None), "end_time": end_time}
+    if macro_steps is not None:
+        total["macro_steps"] = macro_steps
+    why = pf.problem(estimates, macro_steps) if estimates else None
+    said = (f"{total['particles']:,} particles, {total['memory_bytes'] / 1e9:.2f} GB, {total['steps']:,} steps"
+            + (f", {macro_steps:,} macro steps" if macro_steps is not None else ""))
+    if why and not (args.force or args.dry_run):
+        raise UsageError(f"{args.scene}: the run {why} (estimate: {said}); --dry-run shows the estimate, "
+                         "--force runs it all the same")
+    total["problem"] = why
+    return total
+
+
+def dry_run(args, total: dict, dim: int) -> int:
+    """Print the estimate with a wall-time guess from this machine's speed on a small dam break."""
+    from coupling.cli import print_result
+    from sph_core.bench import bench
+
+    measured = bench(particles=3000, case="dambreak3d" if dim == 3 else "dambreak", steps=20, threads=args.threads)
+    speed = measured["particle_steps_per_s"]
+    total.update(measured_particle_steps_per_s=speed, wall_s_guess=total["particles"] * total["steps"] / speed)
+    return print_result(args, total, lambda r: (
+        f"{args.scene}: {r['particles']:,} particles, about {r['memory_bytes'] / 1e9:.2f} GB of memory, "
+        f"{r['steps']:,} steps of {r['dt']:.3g} s to t = {r['end_time']:g} s"
+        + (f" ({r['macro_steps']:,} macro steps)" if "macro_steps" in r else "")
+        + f"; at this machine's {speed / 1e6:.2f} M particle-steps/s about {r['wall_s_guess'] / 60:.1f} min"
+        + (f"; refused without --force: it {r['problem']}" if r["problem"] else "")))
+
+
+def cmd_run_coupled(args) -> int:
+    from coupling.cli import print_result
+    from coupling.cosim import cosim_from_dict, cosim_settings, run_cosim, sph_scenes, with_run_options
+    from sph_core.schema import read_toml
+
+    data = with_run_options(read_toml(args.scene), str(args.scene), until=args.until, dx=args.dx, vtk=args.vtk)
+    scenes = sph_scenes(data, args.scene.parent)
+    s = cosim_settings(data, str(args.scene))  # the times checked before the estimate uses them
+    total = preflight(args, scenes, s.time(s.steps) - s.start_time, s.steps)
+    if args.dry_run:
+        return dry_run(args, total, max((s.dim for s in scenes), default=2))
+    out = args.out or Path("runs") / args.scene.stem
+    check_out(args, out)
+    cosim = cosim_from_dict(data, str(args.scene), args.scene.parent)
+    with StopRequest() as stop:
+        run_cosim(cosim, out=out, progress=not args.quiet, max_steps=args.steps, resume=args.resume,
+                  checkpoint_every=args.checkpoint_every, stop=stop)
+    summary = json.loads((Path(out) / "run.json").read_text())  # written by run_cosim
+    return print_result(args, summary, lambda r: (
+        f"coupled run of {', '.join(r['components'])}: {r['macro_steps']} macro steps "
+        f"to t = {r['sim_time']:.4g} s in {r['wall_s']:.1f} s; {r['status']}; output in {out}"))
+
+
+def cmd_run(args) -> int:
+    from coupling.cli import print_result
+    from sph_core.run import run_scene
+    from sph_core.scene import load_scene
+
+    if args.steps is not None and args.steps < 1:
+        raise UsageError(f"{args.scene}: --steps = {args.steps}: must be >= 1")
+    set_threads(args)
+    if is_coupled(args.scene):
+        return cmd_run_coupled(args)
+    if isinstance(args.dx, tuple):
+        raise UsageError(f"{args.scene}: --dx = {args.dx[0]}={args.dx[1]:g}: a plain scene has one spacing; give a number")
+    scene = load_scene(args.scene).with_overrides(dx=args.dx, end_time=args.until, vtk=args.vtk or None)
+    total = preflight(args, [scene], scene.end_time)
+    if args.dry_run:
+        return dry_run(args, total, scene.dim)
+    out = args.out or Path("runs") / scene.name
+    check_out(args, out)
+    with StopRequest() as stop:
+        summary = run_scene(scene, out, max_steps=args.steps, progress=not args.quiet, resume=args.resume,
+                            checkpoint_every=args.checkpoint_every, stop=stop)
+    return print_result(args, summary, lambda r: (
+        f"{r['particles']} particles, {r['steps']} steps to t = {r['sim_time']:.4g} s in {r['wall_s']:.1f} s "
+        f"({r['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s); {r['status']}; output in {out}"))
