@@ -239,16 +239,21 @@ def main(argv=None) -> int:
     try:
         return args.handler(args)
     except Interrupted as e:
-        words = ["kolk", *argv]
+        words = ["kolk", *(a for a in argv if a != "--overwrite")]
         words += [] if args.resume else ["--resume"]
         words += [] if args.out else ["--out", str(e.out)]
-        print(f"kolk: {e}; checkpoint written; go on with: {shlex.join(words)}", file=sys.stderr)
+        if e.checkpoint:
+            print(f"kolk: {e}; checkpoint written; go on with: {shlex.join(words)}", file=sys.stderr)
+        else:
+            print(f"kolk: {e}; no checkpoint (a component cannot write one): the run cannot go on", file=sys.stderr)
         if args.json:
             _emit_json(json.loads((Path(e.out) / "run.json").read_text()))
         return e.exit_code
     except KeyboardInterrupt:
-        print("kolk: stopped at once (a second interrupt); --resume goes on from the latest checkpoint",
-              file=sys.stderr)
+        from sph_core import interrupt
+
+        print("kolk: stopped at once (a second interrupt); --resume goes on from the latest checkpoint"
+              if interrupt.FIRED is not None else "kolk: interrupted", file=sys.stderr)
         return 130
     except Exception as e:
         if debug:

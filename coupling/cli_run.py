@@ -56,16 +56,19 @@ def set_threads(args) -> None:
     numba.set_num_threads(args.threads)
 
 
-def check_out(args, out: Path) -> None:
+def check_out(args, out: Path, components: tuple = ()) -> None:
     """Refuse an --out that holds a run unless --resume goes on with it or --overwrite replaces
-    it (its run outputs, and those of a coupled run's components, are removed first)."""
+    it (its run outputs, and those of the coupled run's `components` folders, are removed first)."""
+    if args.resume and args.overwrite:
+        raise UsageError(f"{out}: --resume and --overwrite: go on with the run there, or replace it, not both")
     held = [name for name in RUN_FILES if (out / name).exists()]
     if not held or args.resume or args.dry_run:
         return
     if not args.overwrite:
         raise UsageError(f"{out}: holds a run ({', '.join(held)}): --resume goes on with it, --overwrite "
                          "replaces it, or give another --out")
-    for folder in [out, *(p for p in out.iterdir() if p.is_dir() and (p / "snapshots").is_dir())]:
+    plain = [n for n in components if isinstance(n, str) and n and "/" not in n and "." not in n]
+    for folder in [out, *(out / name for name in plain)]:
         for name in RUN_OUTPUTS:
             target = folder / name
             if target.is_dir():
@@ -100,6 +103,9 @@ def dry_run(args, total: dict, dim: int) -> int:
     from coupling.cli import print_result
     from sph_core.bench import bench
 
+    if not total["particles"]:
+        return print_result(args, total, lambda r: f"{args.scene}: no particles to estimate"
+                            + (f"; {r['macro_steps']:,} macro steps" if "macro_steps" in r else ""))
     measured = bench(particles=3000, case="dambreak3d" if dim == 3 else "dambreak", steps=20, threads=args.threads)
     speed = measured["particle_steps_per_s"]
     total.update(measured_particle_steps_per_s=speed, wall_s_guess=total["particles"] * total["steps"] / speed)
@@ -123,7 +129,7 @@ def cmd_run_coupled(args) -> int:
     if args.dry_run:
         return dry_run(args, total, max((s.dim for s in scenes), default=2))
     out = args.out or Path("runs") / args.scene.stem
-    check_out(args, out)
+    check_out(args, out, tuple(data.get("components", {})))
     cosim = cosim_from_dict(data, str(args.scene), args.scene.parent)
     with StopRequest() as stop:
         run_cosim(cosim, out=out, progress=not args.quiet, max_steps=args.steps, resume=args.resume,

@@ -81,7 +81,12 @@ class Component(ABC):
         """The state for a checkpoint file, as {name: array, number or str} (a name may hold "/"),
         from which resume goes on bit for bit. By default save_state(), pickled: a component whose
         state pickles needs nothing more; one that cannot says why in checkpoint_problem."""
-        return {"pickled_state": np.frombuffer(pickle.dumps(self.save_state()), dtype=np.uint8)}
+        try:
+            data = pickle.dumps(self.save_state())
+        except (pickle.PicklingError, TypeError, AttributeError) as e:
+            raise ComponentError(f"component {self.name!r} ({type(self).__name__}): its save_state() does not "
+                                 f"pickle ({e}): give it checkpoint() and resume() to write checkpoints") from None
+        return {"pickled_state": np.frombuffer(data, dtype=np.uint8)}
 
     def resume(self, state: dict[str, Any], start_time: float) -> None:
         """Go on from what checkpoint() gave, in place of initialise (the run began at start_time)."""

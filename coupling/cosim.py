@@ -209,8 +209,10 @@ def checkpoint_plan(cosim: CoSim, out, every: float | None) -> tuple[bool, str |
     problems = [p for p in (c.checkpoint_problem() for c in cosim.components.values()) if p]
     if not problems:
         return True, None
-    if every is not None or cosim.checkpoint_every is not None:
-        raise SceneError(f"{cosim.source}: checkpoints asked for, but {problems[0]}")
+    if every is not None:
+        raise UsageError(f"{cosim.source}: --checkpoint-every: checkpoints asked for, but {problems[0]}")
+    if cosim.checkpoint_every is not None:
+        raise SceneError(f"{cosim.source}: coupling.checkpoint_every: checkpoints asked for, but {problems[0]}")
     return False, f"{problems[0]}; this run writes no checkpoints"
 
 
@@ -284,10 +286,10 @@ def run_cosim(cosim: CoSim, out: str | Path | None = None, progress: bool = Fals
         Master(cosim.components, cosim.connections, s, cosim.records).run(
             record, on_step=on_step, start=start, max_steps=max_steps, stop=lambda: halt)
         t_last = s.time(last.n)
-        if halt:
-            raise Interrupted(getattr(stop, "signum", None), t_last, out)
+        if halt and last.n < s.steps:
+            raise Interrupted(getattr(stop, "signum", None), t_last, out, checkpoints)
         summary["status"] = "finished" if last.n == s.steps else stopped_status(
-            t_last, f"after {last.n - first} macro steps (--steps)")
+            t_last, f"after {last.n - first} macro steps (--steps)", checkpoints)
     except BaseException as e:
         summary["status"] = failure_status(e, s.time(last.n))
         raise
@@ -295,8 +297,7 @@ def run_cosim(cosim: CoSim, out: str | Path | None = None, progress: bool = Fals
         bar.close()
         if out is not None:
             write_signals(Path(out) / SIGNALS_FILE, cosim, record)
-            times = record.arrays()["time"]
-            summary.update(macro_steps=int(times.size - 1), sim_time=float(times[-1]) if times.size else s.start_time,
+            summary.update(macro_steps=last.n - first, sim_time=s.time(last.n),
                            wall_s=time.perf_counter() - t0, peak_rss_bytes=peak_rss_bytes(), out=str(out))
             stats = _particle_stats(cosim)
             if stats:  # the particle components' size and steps (of this run)

@@ -57,6 +57,7 @@ class SPHComponent(Component):
         self._writer = None
         self._next_snapshot = math.inf
         self._start, self._slopes = {}, {}
+        self._started = False  # initialised or resumed: finalise then writes the last snapshot
 
     @property
     def time(self) -> float:
@@ -71,6 +72,7 @@ class SPHComponent(Component):
         self._writer = RunWriter(folder, self.solver.scene.name)
 
     def initialise(self, t0: float) -> None:
+        self._started = True
         if self._writer is not None:
             self._writer.snapshot(self.solver)
             self._next_snapshot = self.solver.t + (self.solver.scene.snapshot_interval or math.inf)
@@ -89,6 +91,7 @@ class SPHComponent(Component):
 
     def resume(self, state: dict, start_time: float) -> None:
         restore_solver(self.solver, subtree(state, "solver"), f"checkpoint of component {self.name!r}")
+        self._started = True
         if self._writer is not None:
             self._writer.restore(subtree(state, "writer"))
             self._next_snapshot = state["next_snapshot"]
@@ -144,7 +147,7 @@ class SPHComponent(Component):
             self._next_snapshot += s.scene.snapshot_interval
 
     def finalise(self) -> None:
-        if self._writer is not None and self._writer.last_time != self.solver.t:
+        if self._started and self._writer is not None and self._writer.last_time != self.solver.t:
             self._writer.snapshot(self.solver)
 
     def get_outputs(self) -> dict:

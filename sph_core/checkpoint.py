@@ -52,9 +52,9 @@ class CheckpointClock:
         return time.monotonic() - self._last >= self.every
 
 
-def stopped_status(t: float, why: str) -> str:
-    """run.json's status of a run that stopped before its end time, its checkpoint written."""
-    return f"stopped at t = {t:.6g} s {why}; --resume goes on"
+def stopped_status(t: float, why: str, checkpoint: bool = True) -> str:
+    """run.json's status of a run that stopped before its end time, with its checkpoint or none."""
+    return f"stopped at t = {t:.6g} s {why}; " + ("--resume goes on" if checkpoint else "no checkpoint to go on from")
 
 
 def write_tree(path: Path, tree: dict) -> None:

@@ -7,14 +7,15 @@ import signal
 import threading
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
+FIRED: int | None = None  # the signal a StopRequest of this process caught, if any
 
 
 class Interrupted(Exception):
     """A run stopped by a signal at a step boundary, its checkpoint written; exit 128 + signal."""
 
-    def __init__(self, signum: int | None, t: float, out) -> None:
+    def __init__(self, signum: int | None, t: float, out, checkpoint: bool = True) -> None:
         signum = signum or signal.SIGINT
-        self.signum, self.t, self.out = signum, t, out
+        self.signum, self.t, self.out, self.checkpoint = signum, t, out, checkpoint
         self.exit_code = 128 + signum
         super().__init__(f"interrupted at t = {t:.6g} s by {signal.Signals(signum).name}")
 
@@ -31,18 +32,20 @@ class StopRequest:
         return self.signum is not None
 
     def _handle(self, signum, frame) -> None:
-        self.signum = signum
-        signal.signal(signum, self._previous.get(signum, signal.SIG_DFL))  # a second one acts at once
+        global FIRED
+        self.signum = FIRED = signum
+        signal.signal(signum, self._previous.get(signum) or signal.SIG_DFL)  # a second one acts at once
 
     def __enter__(self) -> StopRequest:
         if threading.current_thread() is threading.main_thread():
             for s in SIGNALS:
-                self._previous[s] = signal.signal(s, self._handle)
+                if signal.getsignal(s) is not signal.SIG_IGN:  # a signal ignored stays ignored
+                    self._previous[s] = signal.signal(s, self._handle)
         return self
 
     def __exit__(self, *exc) -> None:
         for s, handler in self._previous.items():
-            signal.signal(s, handler)
+            signal.signal(s, handler if handler is not None else signal.SIG_DFL)
         self._previous.clear()
 
 

@@ -44,6 +44,8 @@ def block_particles(block, dx: float, dim: int, folder: Path = Path(".")) -> int
         lo, hi, t = list(p["min"]), list(p["max"]), p["layers"] * dx
         if p["outer"]:
             lo, hi = [a + t for a in lo], [b - t for b in hi]
+            if p["open_top"]:
+                hi[-1] = p["max"][-1]
         outer_lo, outer_hi = [a - t for a in lo], [b + t for b in hi]
         if p["open_top"]:
             outer_hi[-1] = hi[-1]

@@ -23,8 +23,6 @@ SAME_TIME = 1e-9  # times closer than this fraction of end_time are one output t
 CHECKPOINT = "checkpoint.h5"  # in the output folder: the state at the latest snapshot
 
 
-
-
 def next_output(k: int, t: float, interval: float, t_end: float) -> int:
     """The first k' >= k whose output time k' * interval lies after t (up to round-off)."""
     while t >= k * interval - SAME_TIME * t_end:
@@ -37,10 +35,11 @@ def run_scene(scene: Scene, out: str | Path, *, max_steps: int | None = None,
               checkpoint_every: float | None = None, stop=None) -> dict:
     """Run `scene` to its end_time (or max_steps steps) writing to `out`; returns the
     summary also saved as out/run.json. At every snapshot, every `checkpoint_every` wall
-    seconds (default: the scene's, else CHECKPOINT_EVERY_S), after max_steps and when stop() turns true (a
-    sph_core.interrupt.StopRequest: it then raises Interrupted) the state goes to
+    seconds (default: the scene's, else CHECKPOINT_EVERY_S), after max_steps and when stop()
+    turns true (a sph_core.interrupt.StopRequest: it then raises Interrupted) the state goes to
     out/checkpoint.h5; with `resume` the run goes on from there (same scene, a later end time
-    allowed), its time series and snapshots continued, bit for bit as if it had not stopped."""
+    allowed), its time series and snapshots continued, bit for bit as if it had not stopped (to a
+    later end time: where the scene sets its output intervals, which otherwise scale with it)."""
     t_start = time.perf_counter()
     out = Path(out)
     checkpoint = out / CHECKPOINT
@@ -49,6 +48,9 @@ def run_scene(scene: Scene, out: str | Path, *, max_steps: int | None = None,
     solver = solver or Solver(scene)
     monitors = Monitors(solver)  # at the start's state: scour is measured from the start's bed
     records = read_checkpoint(checkpoint, solver) if resume else None
+    if resume and solver.t > scene.end_time * (1 + SAME_TIME):
+        raise UsageError(f"{out}: --resume: the checkpoint is at t = {solver.t:.6g} s, past the end time "
+                         f"{scene.end_time:g} s (--until)")
     t_built = time.perf_counter()
     remove_temporaries(out)
     log = RunLog(out, scene.source, append=resume)

@@ -24,7 +24,7 @@ from sph_core.sources import Jets
 from sph_core.walls import WallGroups
 
 
-DT_COLLAPSE = 1e-6  # a step below this share of the acoustic limit h / c is a blow-up under way
+DT_COLLAPSE = 1e-6  # a step below this share of the solver's first is a blow-up under way
 
 
 class SimulationError(RuntimeError):
@@ -74,6 +74,7 @@ class Solver:
         self._domain = (np.asarray(lo, float), np.asarray(hi, float))
         self.t = 0.0
         self.steps = 0
+        self.first_dt = None  # the first step of eq. 17 this solver took [s], for DT_COLLAPSE
         nb.update(p, self.steps, self.fields)
         self._rates()
         self._acceleration()
@@ -224,7 +225,8 @@ class Solver:
         while t_end - self.t > tol and (max_steps is None or taken < max_steps) and not (stop and stop()):
             remaining = t_end - self.t
             dt = self.stable_dt()
-            if not dt >= DT_COLLAPSE * self.h / self.eos.c:
+            self.first_dt = self.first_dt or dt
+            if not dt >= DT_COLLAPSE * self.first_dt:
                 raise SimulationError(self.collapse(dt))
             if remaining <= dt:
                 dt = remaining
@@ -244,7 +246,7 @@ class Solver:
         p = self.particles
         speed = float(np.sqrt((p.vel[p.movable] ** 2).sum(axis=1)).max()) if p.movable.any() else 0.0
         return (f"{self.scene.source}: the time step of eq. 17 collapsed to {dt:.3g} s at t = {self.t:.6g} s, "
-                f"step {self.steps} (h / c = {self.h / self.eos.c:.3g} s; fastest particle {speed:.3g} m/s): "
+                f"step {self.steps} (the first was {self.first_dt:.3g} s; fastest particle {speed:.3g} m/s): "
                 "the run is blowing up")
 
     # --- read-outs ----------------------------------------------------------------

@@ -126,7 +126,7 @@ def test_a_coupled_run_stopped_and_resumed_writes_what_one_run_through_writes(th
         assert f["master/n"][()] == 4 and "components/fluid/solver/pos" in f and "components/ship/pickled_state" in f
     assert main(["run", UNBERTHING, *COARSE, "--until", "1", "--out", split, "--quiet", "--resume"]) == 0
     s = run_json(split)
-    assert s["resumed_from"] == pytest.approx(0.4) and s["status"] == "finished"
+    assert s["resumed_from"] == pytest.approx(0.4) and s["status"] == "finished" and s["macro_steps"] == 6
     assert 0 < s["steps"] < run_json(through)["steps"]  # this run's SPH steps only
     assert_same_outputs(through, split)
     log = (split / "run.log").read_text()
@@ -137,6 +137,7 @@ def test_resume_refuses_another_scene_and_a_plain_checkpoint(through, tmp_path, 
     copy = shutil.copytree(through, tmp_path / "copy")
     assert main(["run", UNBERTHING, "--dx", "0.4", "--until", "1", "--out", copy, "--resume", "--quiet"]) == 1
     assert "checkpoint of another coupled scene" in capsys.readouterr().err
+    assert_same_outputs(through, copy)  # the refused run wrote nothing over the kept one
     plain = tmp_path / "plain"
     assert main(["run", ROOT / "scenes" / "dambreak_2d.toml", "--steps", "2", "--out", plain, "--quiet"]) == 0
     assert main(["run", UNBERTHING, *COARSE, "--out", plain, "--resume", "--quiet"]) == 1
@@ -243,3 +244,21 @@ def test_a_run_killed_anywhere_resumes_to_what_one_run_through_writes(through, t
     assert main([*args, "--resume"]) == 0
     assert_same_outputs(through, out)
     assert not list(out.rglob(".*.tmp*"))
+
+
+def test_a_resume_refused_by_a_changed_sph_scene_leaves_the_run_as_it_was(tmp_path, capsys):
+    scenes = tmp_path / "scenes"
+    shutil.copytree(ROOT / "scenes" / "unberthing", scenes / "unberthing")
+    shutil.copy(UNBERTHING, scenes)
+    out = tmp_path / "out"
+    args = ["run", scenes / UNBERTHING.name, *COARSE, "--until", "1", "--out", out, "--quiet"]
+    assert main([*args, "--steps", "2"]) == 0
+    kept = outputs(out)
+    harbour = scenes / "unberthing" / "harbour_2d.toml"
+    harbour.write_text(harbour.read_text().replace("viscosity = 1.0e-3", "viscosity = 2.0e-3", 1))
+    assert main([*args, "--resume"]) == 1
+    assert "checkpoint of another scene" in capsys.readouterr().err
+    again = outputs(out)
+    assert kept.keys() == again.keys() and all(
+        np.array_equal(kept[f][k], again[f][k], equal_nan=True) for f in kept for k in kept[f]
+        if np.asarray(kept[f][k]).dtype.kind in "fiu")

@@ -29,9 +29,15 @@ def test_an_out_holding_a_run_is_kept_unless_overwrite(tmp_path, capsys):
     err = capsys.readouterr().err
     assert f"{tmp_path}: holds a run (run.json, checkpoint.h5, timeseries.h5): --resume goes on" in err
     assert {p: p.read_bytes() for p in tmp_path.rglob("*") if p.is_file()} == before
+    other = tmp_path / "other" / "snapshots"  # another run's folder inside --out stays
+    other.mkdir(parents=True)
+    (other.parent / "run.json").write_text("{}")
     assert main(["run", DAMBREAK, "--steps", "2", "--out", tmp_path, "--quiet", "--overwrite"]) == 0
     assert sorted(p.name for p in (tmp_path / "snapshots").iterdir()) == ["snap_00000.h5", "snap_00001.h5"]
     assert json.loads((tmp_path / "run.json").read_text())["steps"] == 2
+    assert other.is_dir() and (other.parent / "run.json").is_file()
+    assert main(["run", DAMBREAK, "--out", tmp_path, "--resume", "--overwrite"]) == 2
+    assert "--resume and --overwrite" in capsys.readouterr().err
 
 
 def test_a_run_that_fails_once_started_says_so_in_one_line_and_keeps_its_outputs(tmp_path, capsys, monkeypatch):
@@ -81,6 +87,19 @@ def test_a_run_beyond_the_machine_is_refused_with_its_estimate(args, why, tmp_pa
     err = capsys.readouterr().err
     assert why in err and "(estimate: " in err and "--force runs it all the same" in err
     assert not tmp_path.joinpath("run.log").exists()
+
+
+@pytest.mark.parametrize("dim, open_top, outer", [(2, True, False), (2, True, True), (2, False, True),
+                                                  (3, True, True), (3, False, False)])
+def test_the_estimate_counts_a_tank_as_it_is_built(dim, open_top, outer):
+    from types import SimpleNamespace
+
+    from sph_core import geometry
+
+    lo, hi, dx = [0.0] * dim, [1.0, 0.6, 0.5][:dim], 0.033
+    block = SimpleNamespace(kind="tank", params={"min": lo, "max": hi, "layers": 3, "open_top": open_top,
+                                                  "outer": outer})
+    assert preflight.block_particles(block, dx, dim) == len(geometry.tank(lo, hi, dx, 3, open_top, outer))
 
 
 # --- damaged scenes --------------------------------------------------------------------
