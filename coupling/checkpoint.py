@@ -17,13 +17,14 @@ from sph_core.schema import SceneError
 CHECKPOINT = "checkpoint.h5"  # in the output folder
 KIND = "coupled"
 OUTPUT_ONLY = ("vtk",)  # component keys that change what is written, not what is computed
+NOT_MODEL = ("end_time", "name", "description", "checkpoint_every")  # [coupling] keys the steps do not read
 
 
 def fingerprint(data: Mapping) -> str:
-    """What the steps of a parsed coupled scene depend on: all of it but [coupling] end_time and
-    the components' OUTPUT_ONLY keys."""
+    """What the steps of a parsed coupled scene depend on: all of it but [coupling]'s NOT_MODEL
+    keys and the components' OUTPUT_ONLY keys."""
     body = {k: v for k, v in data.items() if k not in ("coupling", "components")}
-    body["coupling"] = {k: v for k, v in dict(data.get("coupling", {})).items() if k != "end_time"}
+    body["coupling"] = {k: v for k, v in dict(data.get("coupling", {})).items() if k not in NOT_MODEL}
     body["components"] = {name: {k: v for k, v in dict(table).items() if k not in OUTPUT_ONLY}
                           for name, table in dict(data.get("components", {})).items()}
     return hashlib.sha256(json.dumps(body, sort_keys=True, default=str).encode()).hexdigest()
