@@ -11,10 +11,9 @@ from pathlib import Path
 from typing import Mapping
 
 from coupling.master import MasterState, SignalRecord
-from sph_core.checkpoint import read_tree, subtree, write_tree
+from sph_core.checkpoint import CHECKPOINT, read_tree, subtree, write_tree
 from sph_core.schema import SceneError
 
-CHECKPOINT = "checkpoint.h5"  # in the output folder
 KIND = "coupled"
 OUTPUT_ONLY = ("vtk",)  # component keys that change what is written, not what is computed
 NOT_MODEL = ("end_time", "name", "description", "checkpoint_every")  # [coupling] keys the steps do not read

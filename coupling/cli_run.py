@@ -8,11 +8,12 @@ import json
 import shutil
 from pathlib import Path
 
+from sph_core.checkpoint import CHECKPOINT
 from sph_core.interrupt import StopRequest
 from sph_core.schema import UsageError
 
-RUN_FILES = ("run.json", "checkpoint.h5", "timeseries.h5")  # an output folder holding any holds a run
-RUN_OUTPUTS = ("run.json", "run.log", "checkpoint.h5", "timeseries.h5", "particles.pvd", "snapshots", "vtk")
+RUN_FILES = ("run.json", CHECKPOINT, "timeseries.h5")  # an output folder holding any holds a run
+RUN_OUTPUTS = (*RUN_FILES, "run.log", "particles.pvd", "snapshots", "vtk")
 
 
 def is_coupled(path: Path) -> bool:

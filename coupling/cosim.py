@@ -20,6 +20,7 @@ run_cosim writes every connection's signal, and every recorded output, to <out>/
 from __future__ import annotations
 
 import json
+import math
 import sys
 import time
 from dataclasses import dataclass, field
@@ -32,10 +33,10 @@ from tqdm import tqdm
 from coupling.component import Component
 from coupling.components import build_component
 from coupling.connections import Connection, Probe, parse_connections, parse_records
-from coupling.checkpoint import CHECKPOINT, fingerprint, read_cosim_checkpoint, write_cosim_checkpoint
+from coupling.checkpoint import fingerprint, read_cosim_checkpoint, write_cosim_checkpoint
 from coupling.master import INPUT_MODES, ORDERS, Master, MasterSettings, MasterState, SignalRecord
 from sph_core.atomic import atomic_write_json, remove_temporaries
-from sph_core.checkpoint import CheckpointClock, stopped_status
+from sph_core.checkpoint import CHECKPOINT, CheckpointClock, stopped_status
 from sph_core.interrupt import Interrupted, failure_status
 from sph_core.output import write_h5
 from sph_core.runlog import RunLog, peak_rss_bytes
@@ -83,8 +84,7 @@ def _settings(t: Table, names: list[str]) -> MasterSettings:
     if count > MAX_MACRO_STEPS + 0.5:
         raise t.fail("macro_step", t.raw("macro_step"), f"would take {count:,.0f} macro steps from start_time = "
                      f"{start:g} s to end_time = {end:g} s: a run takes at most {MAX_MACRO_STEPS:,}")
-    steps = round(count)
-    if abs(steps * H - (end - start)) > _WHOLE_STEPS * max(1.0, abs(end)):
+    if not _whole_steps(H, start, end):
         raise t.fail("end_time", end, f"end_time - start_time must be a whole number of macro steps {H:g} s")
     order = t.string("order", DEFAULT_ORDER, choices=ORDERS)
     inputs = t.string("inputs", DEFAULT_INPUTS, choices=INPUT_MODES)
@@ -93,7 +93,13 @@ def _settings(t: Table, names: list[str]) -> MasterSettings:
         raise t.fail("sequence", sequence, "expected a list of component names")
     if sorted(sequence) != sorted(names):
         raise t.fail("sequence", sequence, f"must name each component exactly once (components: {', '.join(names)})")
-    return MasterSettings(H, steps, tuple(sequence), order, inputs, start)
+    return MasterSettings(H, round(count), tuple(sequence), order, inputs, start)
+
+
+def _whole_steps(H: float, start: float, end: float) -> bool:
+    """Whether end - start is a whole number of macro steps H, up to round-off."""
+    count = (end - start) / H
+    return math.isfinite(count) and abs(round(count) * H - (end - start)) <= _WHOLE_STEPS * max(1.0, abs(end))
 
 
 def _head(data: Mapping, source: str) -> tuple[Table, Table, Table, MasterSettings]:
@@ -138,11 +144,10 @@ def with_run_options(data: Mapping, source: str, until: float | None = None, dx=
     sph = [name for name, table in data["components"].items() if isinstance(table, Mapping) and table.get("type") == "sph"]
     if until is not None:
         H, start = data["coupling"].get("macro_step"), data["coupling"].get("start_time", DEFAULT_START_TIME)
-        if isinstance(H, (int, float)) and isinstance(start, (int, float)) and H >= MACRO_STEP_MIN and until > start:
-            steps = round((until - start) / H)
-            if abs(steps * H - (until - start)) > _WHOLE_STEPS * max(1.0, abs(until)):
-                raise UsageError(f"{source}: --until = {until:g}: must be start_time = {start:g} s plus a whole "
-                                 f"number of macro steps of {H:g} s")
+        if (isinstance(H, (int, float)) and isinstance(start, (int, float)) and H >= MACRO_STEP_MIN
+                and until > start and not _whole_steps(H, start, until)):
+            raise UsageError(f"{source}: --until = {until:g}: must be start_time = {start:g} s plus a whole "
+                             f"number of macro steps of {H:g} s")
         data["coupling"]["end_time"] = until
     if dx is not None:
         name, value = dx if isinstance(dx, tuple) else (None, dx)

@@ -21,6 +21,7 @@ from sph_core.scene import Scene
 from sph_core.schema import SceneError
 
 SCALARS = ("t", "steps", "removed", "last_reorder")
+CHECKPOINT = "checkpoint.h5"  # a run's checkpoint, in its output folder (plain and coupled)
 CHECKPOINT_EVERY_S = 600.0  # default wall-clock interval between checkpoints [s]
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 from tqdm import tqdm
 
 from sph_core.atomic import atomic_write_json, remove_temporaries
-from sph_core.checkpoint import CheckpointClock, read_checkpoint, stopped_status, write_checkpoint
+from sph_core.checkpoint import CHECKPOINT, CheckpointClock, read_checkpoint, stopped_status, write_checkpoint
 from sph_core.interrupt import Interrupted, failure_status
 from sph_core.monitors import Monitors
 from sph_core.output import RunWriter
@@ -20,7 +20,6 @@ from sph_core.solver import SimulationError, Solver
 SNAPSHOTS_PER_RUN = 10  # default snapshot count when a scene gives no interval
 SAMPLES_PER_RUN = 400  # default monitor sample count
 SAME_TIME = 1e-9  # times closer than this fraction of end_time are one output time
-CHECKPOINT = "checkpoint.h5"  # in the output folder: the state at the latest snapshot
 
 
 def next_output(k: int, t: float, interval: float, t_end: float) -> int:
