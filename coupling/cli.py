@@ -9,7 +9,7 @@ import sys
 import warnings
 from pathlib import Path
 
-from coupling.cli_run import cmd_run, spacing, wall_seconds
+from coupling.cli_run import assignment, cmd_run, spacing, wall_seconds
 from sph_core.interrupt import Interrupted
 from sph_core.schema import SceneError, UsageError
 
@@ -118,6 +118,10 @@ def parser() -> argparse.ArgumentParser:
     r.add_argument("--dx", type=spacing, help="particle spacing [m], overrides the scene (a coupled scene: its SPH "
                    "component's; NAME=SPACING where it has several)")
     r.add_argument("--until", type=float, help="end time [s], overrides the scene")
+    r.add_argument("--set", type=assignment, action="append", metavar="KEY=VALUE",
+                   help="replace one value of the scene (repeatable): a dotted path, e.g. effects.soil.max_viscosity=1e4, "
+                   "blocks.bed.max.1=-1.0, components.ship.thruster_power=4e6, or COMPONENT:PATH into a coupled "
+                   "scene's SPH scene, e.g. fluid:scene.dx=0.4")
     r.add_argument("--steps", type=int, help="stop after this many steps (a coupled scene: macro steps), "
                    "with a checkpoint to --resume from")
     r.add_argument("--threads", type=int, help="numba threads (default: all cores)")
@@ -199,8 +203,10 @@ def parser() -> argparse.ArgumentParser:
     rp.add_argument("--json", action="store_true")
     rp.set_defaults(handler=cmd_report)
 
+    from coupling.sweep.cli import register as register_sweep
     from ship_dynamics.cli import register
 
+    register_sweep(sub)
     register(sub)
     return ap
 
@@ -258,13 +264,18 @@ def main(argv=None) -> int:
     except Exception as e:
         if debug:
             raise
-        if isinstance(e, SceneError) or _known(e):
-            print(f"kolk: error: {' '.join(str(e).split())}", file=sys.stderr)
-            return 2 if isinstance(e, UsageError) else 1
-        print(f"kolk: internal error, a bug in kolk: {type(e).__name__}: {' '.join(str(e).split())[:300]}; please "
-              f"report it on the kolk issue tracker with the traceback, written to {_report_bug(args, e)}",
-              file=sys.stderr)
-        return 1
+        line, code = error_line(args, e)
+        print(f"kolk: {line}", file=sys.stderr)
+        return code
+
+
+def error_line(args, error: Exception) -> tuple[str, int]:
+    """(one line saying what went wrong, the exit code): 2 for an option that cannot apply, 1
+    for any other error; a bug's traceback goes to a file that the line names."""
+    if isinstance(error, SceneError) or _known(error):
+        return f"error: {' '.join(str(error).split())}", 2 if isinstance(error, UsageError) else 1
+    return (f"internal error, a bug in kolk: {type(error).__name__}: {' '.join(str(error).split())[:300]}; please "
+            f"report it on the kolk issue tracker with the traceback, written to {_report_bug(args, error)}"), 1
 
 
 if __name__ == "__main__":

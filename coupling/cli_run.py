@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import json
 import shutil
+from dataclasses import dataclass
 from pathlib import Path
 
 from sph_core.checkpoint import CHECKPOINT
@@ -30,6 +31,18 @@ def spacing(text: str):
     except ValueError:
         raise argparse.ArgumentTypeError(f"--dx = {text!r}: expected a spacing [m], or NAME=SPACING") from None
     return (name, number) if name else number
+
+
+def assignment(text: str):
+    """--set KEY=VALUE: (dotted path, TOML value), sph_core.overrides."""
+    from sph_core.overrides import parse_assignment, parse_value
+    from sph_core.schema import SceneError
+
+    try:
+        key, value = parse_assignment(text)
+        return key, parse_value(value)
+    except SceneError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
 
 
 def wall_seconds(text: str) -> float:
@@ -118,50 +131,77 @@ def dry_run(args, total: dict, dim: int) -> int:
         + (f"; refused without --force: it {r['problem']}" if r["problem"] else "")))
 
 
-def cmd_run_coupled(args) -> int:
-    from coupling.cli import print_result
-    from coupling.cosim import cosim_from_dict, cosim_settings, run_cosim, sph_scenes, with_run_options
-    from sph_core.schema import read_toml
+@dataclass
+class Prepared:
+    """A `kolk run` checked before any work: what it runs, to where, its pre-flight estimate."""
 
-    data = with_run_options(read_toml(args.scene), str(args.scene), until=args.until, dx=args.dx, vtk=args.vtk)
-    scenes = sph_scenes(data, args.scene.parent)
-    s = cosim_settings(data, str(args.scene))  # the times checked before the estimate uses them
-    total = preflight(args, scenes, s.time(s.steps) - s.start_time, s.steps)
-    if args.dry_run:
-        return dry_run(args, total, max((s.dim for s in scenes), default=2))
-    out = args.out or Path("runs") / args.scene.stem
-    check_out(args, out, tuple(data.get("components", {})))
-    cosim = cosim_from_dict(data, str(args.scene), args.scene.parent)
-    with StopRequest() as stop:
-        run_cosim(cosim, out=out, progress=not args.quiet, max_steps=args.steps, resume=args.resume,
-                  checkpoint_every=args.checkpoint_every, stop=stop)
-    summary = json.loads((Path(out) / "run.json").read_text())  # written by run_cosim
-    return print_result(args, summary, lambda r: (
-        f"coupled run of {', '.join(r['components'])}: {r['macro_steps']} macro steps "
-        f"to t = {r['sim_time']:.4g} s in {r['wall_s']:.1f} s; {r['status']}; output in {out}"))
+    scene: object  # a plain Scene, or a coupled scene's parsed data with the options applied
+    coupled: bool
+    out: Path
+    total: dict
+    scenes: list  # the SPH scenes it builds, loaded and checked, not built
 
 
-def cmd_run(args) -> int:
-    from coupling.cli import print_result
-    from sph_core.run import run_scene
+def prepare(args) -> Prepared:
+    """Everything `kolk run` checks before it allocates anything: options, the scene with its
+    --set values, the estimate, the output folder (sph_core.preflight, check_out)."""
+    from coupling.cosim import check_cosim, with_run_options
+    from sph_core.overrides import apply_all
     from sph_core.scene import load_scene
+    from sph_core.schema import read_toml
 
     if args.steps is not None and args.steps < 1:
         raise UsageError(f"{args.scene}: --steps = {args.steps}: must be >= 1")
     set_threads(args)
     if is_coupled(args.scene):
-        return cmd_run_coupled(args)
+        data = apply_all(read_toml(args.scene), args.set or (), str(args.scene))
+        data = with_run_options(data, str(args.scene), until=args.until, dx=args.dx, vtk=args.vtk)
+        s, scenes = check_cosim(data, str(args.scene), args.scene.parent)
+        total = preflight(args, scenes, s.time(s.steps) - s.start_time, s.steps)
+        out = args.out or Path("runs") / args.scene.stem
+        if not args.dry_run:
+            check_out(args, out, tuple(data.get("components", {})))
+        return Prepared(data, True, out, total, scenes)
     if isinstance(args.dx, tuple):
         raise UsageError(f"{args.scene}: --dx = {args.dx[0]}={args.dx[1]:g}: a plain scene has one spacing; give a number")
-    scene = load_scene(args.scene).with_overrides(dx=args.dx, end_time=args.until, vtk=args.vtk or None)
+    scene = load_scene(args.scene, args.set or ()).with_overrides(dx=args.dx, end_time=args.until, vtk=args.vtk or None)
     total = preflight(args, [scene], scene.end_time)
-    if args.dry_run:
-        return dry_run(args, total, scene.dim)
     out = args.out or Path("runs") / scene.name
-    check_out(args, out)
+    if not args.dry_run:
+        check_out(args, out)
+    return Prepared(scene, False, out, total, [scene])
+
+
+def execute(run: Prepared, args, stop, on_progress=None) -> dict:
+    """Run what prepare() checked; return run.json's summary."""
+    if run.coupled:
+        from coupling.cosim import cosim_from_dict, run_cosim
+
+        cosim = cosim_from_dict(run.scene, str(args.scene), args.scene.parent)
+        run_cosim(cosim, out=run.out, progress=not args.quiet, max_steps=args.steps, resume=args.resume,
+                  checkpoint_every=args.checkpoint_every, stop=stop, on_progress=on_progress)
+        return json.loads((Path(run.out) / "run.json").read_text())  # written by run_cosim
+    from sph_core.run import run_scene
+
+    return run_scene(run.scene, run.out, max_steps=args.steps, progress=not args.quiet, resume=args.resume,
+                     checkpoint_every=args.checkpoint_every, stop=stop, on_progress=on_progress)
+
+
+def describe_run(summary: dict) -> str:
+    r = summary
+    if "components" in r:
+        return (f"coupled run of {', '.join(r['components'])}: {r['macro_steps']} macro steps "
+                f"to t = {r['sim_time']:.4g} s in {r['wall_s']:.1f} s; {r['status']}; output in {r['out']}")
+    return (f"{r['particles']} particles, {r['steps']} steps to t = {r['sim_time']:.4g} s in {r['wall_s']:.1f} s "
+            f"({r['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s); {r['status']}; output in {r['out']}")
+
+
+def cmd_run(args) -> int:
+    from coupling.cli import print_result
+
+    run = prepare(args)
+    if args.dry_run:
+        return dry_run(args, run.total, max((x.dim for x in run.scenes), default=2))
     with StopRequest() as stop:
-        summary = run_scene(scene, out, max_steps=args.steps, progress=not args.quiet, resume=args.resume,
-                            checkpoint_every=args.checkpoint_every, stop=stop)
-    return print_result(args, summary, lambda r: (
-        f"{r['particles']} particles, {r['steps']} steps to t = {r['sim_time']:.4g} s in {r['wall_s']:.1f} s "
-        f"({r['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s); {r['status']}; output in {out}"))
+        summary = execute(run, args, stop)
+    return print_result(args, summary, describe_run)

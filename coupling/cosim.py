@@ -113,10 +113,6 @@ def _head(data: Mapping, source: str) -> tuple[Table, Table, Table, MasterSettin
     return root, coupling, tables, _settings(coupling, names)
 
 
-def cosim_settings(data: Mapping, source: str = "<scene>") -> MasterSettings:
-    """The master's settings of a parsed coupled scene, checked, its components not built."""
-    return _head(data, source)[3]
-
 
 def cosim_from_dict(data: Mapping, source: str = "<scene>", base_dir: str | Path = ".") -> CoSim:
     """Check a parsed coupled scene and make its components; every failure is a one-line SceneError."""
@@ -168,20 +164,24 @@ def with_run_options(data: Mapping, source: str, until: float | None = None, dx=
     return data
 
 
-def sph_scenes(data: Mapping, base_dir: str | Path) -> list:
-    """The SPH scenes of the sph components a parsed coupled scene names, loaded (not built) at
-    their dx, for the pre-flight estimate; a component table a factory would refuse is left out
-    (building the scene reports it, before anything is allocated)."""
-    from coupling.sph_component import scene_path
-    from sph_core.scene import load_scene
+def check_cosim(data: Mapping, source: str, base_dir: str | Path) -> tuple[MasterSettings, list]:
+    """Check a parsed coupled scene as far as it can be without building its SPH solvers: the
+    master's settings, every component table (non-SPH components are made and dropped); return
+    the settings and the SPH components' scenes (loaded at their dx, not built) for the
+    pre-flight estimate. Connections are checked when the run builds the components."""
+    from coupling.sph_component import sph_scene
 
+    root, coupling, tables, settings = _head(data, source)
     scenes = []
-    for table in dict(data.get("components", {})).values():
-        if isinstance(table, Mapping) and table.get("type") == "sph" and isinstance(table.get("scene"), str):
-            dx = table.get("dx")
-            scene = load_scene(scene_path(table["scene"], Path(base_dir)))
-            scenes.append(scene.with_overrides(dx=dx) if isinstance(dx, (int, float)) and dx > 0 else scene)
-    return scenes
+    for name in tables.data:
+        table = tables.table(name)
+        if table.raw("type", None) == "sph":
+            scenes.append(sph_scene(table, Path(base_dir))[0])
+            table.raw("type")
+            table.done()
+        else:
+            build_component(name, table, Path(base_dir)).finalise()  # frees what an FMU unpacked
+    return settings, scenes
 
 
 def load_cosim(scene: str | Path | Mapping) -> CoSim:
@@ -223,7 +223,7 @@ def checkpoint_plan(cosim: CoSim, out, every: float | None) -> tuple[bool, str |
 
 def run_cosim(cosim: CoSim, out: str | Path | None = None, progress: bool = False, *,
               max_steps: int | None = None, resume: bool = False, checkpoint_every: float | None = None,
-              stop=None) -> dict[str, np.ndarray]:
+              stop=None, on_progress=None) -> dict[str, np.ndarray]:
     """Run the coupled scene; return {"time": ..., label: ...}. With `out`, write <out>/timeseries.h5,
     <out>/run.log and <out>/run.json, also when the run fails part way (what was exchanged until
     then), and give every component the folder <out>/<name> for its own files (Component.set_output:
@@ -233,7 +233,8 @@ def run_cosim(cosim: CoSim, out: str | Path | None = None, progress: bool = Fals
     component wrote a snapshot, every checkpoint_every wall seconds (default: the scene's, else
     sph_core.checkpoint.CHECKPOINT_EVERY_S), at the end, after max_steps and when stop() turns
     true (sph_core.interrupt.StopRequest; Interrupted is raised then). With `resume` the run goes
-    on from the checkpoint, bit for bit as if it had not stopped; end_time may have grown."""
+    on from the checkpoint, bit for bit as if it had not stopped; end_time may have grown.
+    on_progress(t, end_time), if given, is called after every macro step (kolk sweep's progress)."""
     record = SignalRecord([*cosim.connections, *cosim.records])
     s = cosim.settings
     checkpoints, warning = checkpoint_plan(cosim, out, checkpoint_every)
@@ -278,6 +279,8 @@ def run_cosim(cosim: CoSim, out: str | Path | None = None, progress: bool = Fals
         last = state
         t = s.time(state.n)
         bar.update(t - s.start_time - bar.n)
+        if on_progress is not None:
+            on_progress(t, cosim.end_time)
         if log is not None and state.n % every == 0:
             log.info("t = %.6g s, macro step %d of %d, wall %.1f s", t, state.n, s.steps, time.perf_counter() - t0)
         halt = stop is not None and stop()

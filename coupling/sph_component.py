@@ -179,16 +179,25 @@ def scene_path(scene: str, base_dir: Path) -> Path:
     return path if path.is_absolute() else Path(base_dir) / path
 
 
-def make_sph(name: str, table, base_dir: Path) -> SPHComponent:
-    """[components.<name>] type = "sph": scene (SPH TOML, relative to the coupled scene),
-    span [m] (2D: out-of-plane length the section stands for), dx [m] (optional override),
-    vtk (also write the snapshots as ParaView files; default: the SPH scene's [output] vtk)."""
+def sph_scene(table, base_dir: Path):
+    """(the SPH scene, span) of an sph component's table: scene (SPH TOML, relative to the
+    coupled scene), span [m] (2D: out-of-plane length the section stands for), dx [m]
+    (optional override), vtk (also write the snapshots as ParaView files; default: the SPH
+    scene's [output] vtk), set (a table of dotted paths into the SPH scene and their values,
+    sph_core.overrides). The scene is loaded and checked, not built."""
+    from sph_core.overrides import set_table
     from sph_core.scene import load_scene
-    from sph_core.solver import Solver
 
     path = scene_path(table.string("scene"), base_dir)
     span = table.number("span", 1.0, positive=True, max=SPAN_MAX, unit="m", why="the longest ship is 460 m")
     dx = table.number("dx", None, positive=True)
     vtk = table.boolean("vtk", False)
-    scene = load_scene(path).with_overrides(dx=dx, vtk=vtk or None)
+    return load_scene(path, set_table(table)).with_overrides(dx=dx, vtk=vtk or None), span
+
+
+def make_sph(name: str, table, base_dir: Path) -> SPHComponent:
+    """[components.<name>] type = "sph": the component of sph_scene(table), its solver built."""
+    from sph_core.solver import Solver
+
+    scene, span = sph_scene(table, base_dir)
     return SPHComponent(Solver(scene), name=name, span=span)

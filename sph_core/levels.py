@@ -9,7 +9,8 @@ interpolated between scan levels. Under a flat top of a regular lattice phi = 1/
 lattice's geometric top (half a spacing above the top particles). nan where phi never reaches
 1/2 (no column of the material there). A bed (on_floor) must stand on the floor: its column
 starts within 2 h of the material's lowest level anywhere in the domain (a bed on a flat,
-fixed floor), else the level is nan: eroded down to the floor.
+fixed floor), else the level is nan: eroded down to the floor. floor_level() gives that floor's
+top, for a probe that reads the depth it scoured down to (sph_core.monitors).
 
 Resolution: the level is accurate to about dz + dx/4 where the top is flat on the scale of the
 kernel support h = 2.4 dx; it is blurred over h, so a pit or mound narrower than about 2 h reads
@@ -133,6 +134,25 @@ def levels(pos, vol, select, points, h, sigma, dz, on_floor):
     for p in prange(points.shape[0]):
         out[p] = _level(pos, vol, points, p, up, order, start, lo, nx, ny, h, sigma, dz, z_floor)
     return out
+
+
+@njit(cache=True)
+def lowest(pos, select, up):
+    """Lowest coordinate `up` of the selected particles; inf when none is selected."""
+    bottom = math.inf
+    for i in range(pos.shape[0]):
+        if select[i] and pos[i, up] < bottom:
+            bottom = pos[i, up]
+    return bottom
+
+
+def floor_level(pos, select, dim: int, dx: float) -> float:
+    """Top of the fixed floor under a bed of the selected particles: half a spacing below the
+    lowest particle centre (a lattice of spacing dx resting on the floor); nan when none is
+    selected. The level of a bed eroded down to the floor (levels(): nan there)."""
+    bottom = lowest(np.ascontiguousarray(pos, dtype=np.float64), np.ascontiguousarray(select, dtype=np.bool_),
+                    dim - 1)
+    return bottom - 0.5 * dx if math.isfinite(bottom) else math.nan
 
 
 def level_points(pos, vol, select, points, dim: int, h: float, sigma: float, dz: float,

@@ -2,7 +2,9 @@
 scene's own probes (extent of a material, SPH-interpolated pressure at a point, the
 free-surface level above a point, the bed level of a soil at a point (sph_core.levels, for the
 soil material alone) and its scour: the depth of the bed below its level at the start, positive
-where eroded)."""
+where eroded). Where a point had a bed at the start and it is eroded down to the fixed floor
+(sph_core.levels: nan), the bed level is the floor's top (levels.floor_level at the start) and
+the scour the depth to the floor, the deepest it can read."""
 from __future__ import annotations
 
 import math
@@ -11,7 +13,7 @@ import numpy as np
 from numba import njit
 
 from sph_core.kernel import w
-from sph_core.levels import level_points
+from sph_core.levels import floor_level, level_points
 
 
 @njit(cache=True)
@@ -83,19 +85,37 @@ class Monitors:
                 self.specs.append((m.name, m.kind, mat, m.axis, np.array(lo), np.array(hi)))
             else:
                 self.specs.append((m.name, m.kind, mat, np.array(m.point)))
-        # scour monitor -> bed level when the monitors are made (the run's start)
-        self.bed0 = {spec[0]: self._level(spec) for spec in self.specs if spec[1] == "scour"}
+        # when the monitors are made (the run's start): bed and scour monitor -> bed level,
+        # their soil material -> the floor's top under it
+        beds = [spec for spec in self.specs if spec[1] in ("bed", "scour")]
+        self.bed0 = {spec[0]: self._column(spec) for spec in beds}
+        self.floor = {spec[2]: floor_level(solver.particles.pos, self._select(spec[2]), s.dim, s.dx)
+                      for spec in beds}
 
-    def _level(self, spec) -> float:
-        """Top of the spec's material (any fluid when none) above its point (sph_core.levels):
-        for a soil its bed, where a few grains thrown up into the water do not count."""
-        s, (_, kind, mat, point) = self.solver, spec
-        p = s.particles
+    def _select(self, mat: int) -> np.ndarray:
+        """Mobile particles of material mat (any when mat < 0)."""
+        p = self.solver.particles
         select = p.group < 0
         if mat >= 0:
             select &= p.mat == mat
-        return float(level_points(p.pos, p.mass / p.rho, select, point, s.dim, s.h, s.kernel.sigma,
+        return select
+
+    def _column(self, spec) -> float:
+        """Top of the spec's material (any fluid when none) above its point (sph_core.levels):
+        for a soil its bed, where a few grains thrown up into the water do not count; nan where
+        there is none (for a soil: no column standing on the floor)."""
+        s, (_, kind, mat, point) = self.solver, spec
+        p = s.particles
+        return float(level_points(p.pos, p.mass / p.rho, self._select(mat), point, s.dim, s.h, s.kernel.sigma,
                                   LEVEL_STEP * s.scene.dx, on_floor=kind != "surface")[0])
+
+    def _level(self, spec) -> float:
+        """_column(), but for a bed or scour monitor whose point had a bed at the start and has
+        none now (eroded down to the floor) the floor's top at the start."""
+        level = self._column(spec)
+        if math.isnan(level) and math.isfinite(self.bed0.get(spec[0], math.nan)):
+            return self.floor[spec[2]]
+        return level
 
     def units(self) -> dict:
         """Unit of each value that values() returns, and of time."""

@@ -113,10 +113,19 @@ def build_particles(scene: Scene, rho0: np.ndarray, groups: list[str]) -> Partic
     pos, vel, mat, grp, blk = (np.concatenate(a) for a in (pos, vel, mat, grp, blk))
     fluid = grp < 0
     _check_overlap(scene, pos, blk)
+    if scene.perturb > 0.0:  # [scene] perturb: an ensemble member's start, seeded
+        rng = np.random.default_rng(scene.perturb_seed)
+        pos[fluid, : scene.dim] += rng.uniform(-1.0, 1.0, (int(fluid.sum()), scene.dim)) * scene.perturb * scene.dx
     rho = rho0[mat].astype(np.float64)
     n = rho.size
     return Particles(pos=pos, vel=vel, rho=rho, mass=rho * scene.dx ** scene.dim, mat=mat, group=grp, movable=fluid.copy(),
                      needs_acc=fluid.copy(), ref=pos.copy(), ids=np.arange(n, dtype=np.int32))
+
+
+def scene_particles(scene: Scene) -> Particles:
+    """build_particles of the scene at its materials' rho0, its wall groups in order of first use."""
+    groups = list(dict.fromkeys(b.wall for b in scene.blocks if b.wall is not None))
+    return build_particles(scene, np.array([m.rho0 for m in scene.materials]), groups)
 
 
 def init_hydrostatic(p: Particles, eos: Tait, level: float, g: float, dim: int, dx: float) -> None:

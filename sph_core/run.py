@@ -31,14 +31,15 @@ def next_output(k: int, t: float, interval: float, t_end: float) -> int:
 
 def run_scene(scene: Scene, out: str | Path, *, max_steps: int | None = None,
               progress: bool = True, solver: Solver | None = None, resume: bool = False,
-              checkpoint_every: float | None = None, stop=None) -> dict:
+              checkpoint_every: float | None = None, stop=None, on_progress=None) -> dict:
     """Run `scene` to its end_time (or max_steps steps) writing to `out`; returns the
     summary also saved as out/run.json. At every snapshot, every `checkpoint_every` wall
     seconds (default: the scene's, else CHECKPOINT_EVERY_S), after max_steps and when stop()
     turns true (a sph_core.interrupt.StopRequest: it then raises Interrupted) the state goes to
     out/checkpoint.h5; with `resume` the run goes on from there (same scene, a later end time
     allowed), its time series and snapshots continued, bit for bit as if it had not stopped (to a
-    later end time: where the scene sets its output intervals, which otherwise scale with it)."""
+    later end time: where the scene sets its output intervals, which otherwise scale with it).
+    on_progress(t, end_time), if given, is called at every monitor sample (kolk sweep's progress)."""
     t_start = time.perf_counter()
     out = Path(out)
     checkpoint = out / CHECKPOINT
@@ -118,6 +119,8 @@ def run_scene(scene: Scene, out: str | Path, *, max_steps: int | None = None,
                                 f"{n * (solver.steps - steps0) / max(wall, 1e-9):.3g} p-steps/s",
                                 refresh=False)
             bar.update(min(solver.t, t_end) - bar.n)
+            if on_progress is not None:
+                on_progress(solver.t, t_end)
         if solver.t < t_end:
             save()
             if stop():

@@ -36,6 +36,7 @@ TANK_LAYERS_MAX = 100  # [[blocks]] layers: a tank wall at most this many partic
 STANDARD_SERIES = ("time", "kinetic_energy", "max_speed", "dt", "steps")  # timeseries.h5 of every run
 SUPPORT_RANGE = (2.0, 6.0)  # [scene] support: kernel support radius h / dx allowed
 SKIN_MAX = 0.5  # [scene] skin: neighbour-list skin, at most this share of h
+PERTURB_MAX = 0.01  # [scene] perturb: at most this share of dx (ensembles use 1e-6)
 WALL_REPULSION = 0.75  # range of the wall safety net (interactions.momentum_pass) [spacings]
 
 # Ranges of physical values (docs/scenes.md, "The ranges loading holds a scene to"): wide enough for
@@ -177,6 +178,8 @@ class Scene:
     support: float = SUPPORT_PER_DX  # [scene] support: kernel support radius h in spacings
     skin: float = 0.0  # [scene] skin: lists reach (1 + skin) h, kept until a particle moves skin h / 2
     checkpoint_every: float | None = None  # [output] checkpoint_every: wall seconds between checkpoints
+    perturb: float = 0.0  # [scene] perturb: start positions of fluid particles moved by up to this share of dx
+    perturb_seed: int = 0  # [scene] perturb_seed: of that random perturbation
 
     def material_index(self, name: str) -> int:
         return [m.name for m in self.materials].index(name)
@@ -200,8 +203,14 @@ class Scene:
         return s
 
 
-def load_scene(path: str | Path) -> Scene:
-    return scene_from_dict(read_toml(path), str(path))
+def load_scene(path: str | Path, overrides=()) -> Scene:
+    """The scene of a TOML file, with (dotted path, value) overrides applied first (sph_core.overrides)."""
+    data = read_toml(path)
+    if overrides:
+        from sph_core.overrides import apply_all
+
+        data = apply_all(data, overrides, str(path))
+    return scene_from_dict(data, str(path))
 
 
 def _material(m: Table) -> Material:
@@ -408,6 +417,8 @@ def scene_from_dict(data: dict, source: str = "<scene>") -> Scene:
     if not SUPPORT_RANGE[0] <= support <= SUPPORT_RANGE[1]:
         raise s.fail("support", support, f"must be within {SUPPORT_RANGE[0]} to {SUPPORT_RANGE[1]} spacings")
     skin = s.number("skin", 0.0, min=0.0, max=SKIN_MAX)
+    perturb = s.number("perturb", 0.0, min=0.0, max=PERTURB_MAX, why="a perturbation for ensembles, not a new lattice")
+    seed = s.integer("perturb_seed", 0, min=0)
     s.done()
 
     d = root.table("domain")
@@ -495,4 +506,4 @@ def scene_from_dict(data: dict, source: str = "<scene>") -> Scene:
     root.done()
     return Scene(source, name, dim, dx, end_time, (lo, hi), tuple(materials), blocks, walls,
                  effects, monitors, v_max, level, snap, mon, description, sources, wall_model, vtk,
-                 repulsion, wall_stress, mach, support, skin, every)
+                 repulsion, wall_stress, mach, support, skin, every, perturb, seed)

@@ -9,7 +9,7 @@ from sph_core.bundles import KernelParams, ParticleArrays
 from sph_core.interactions import momentum_pass, rates_pass, stress_pass
 from sph_core.kernel import normalisation
 from sph_core.neighbours import NeighbourLists, any_outside
-from sph_core.particles import STATE, build_particles, hydrostatic_start
+from sph_core.particles import STATE, hydrostatic_start, scene_particles
 from sph_core.physics.damping.zone import damp_velocities
 from sph_core.physics.declare import SetUp
 from sph_core.physics.eos.tait import tait_for, velocity_scale
@@ -43,9 +43,9 @@ class Solver:
         self.dim = scene.dim
         self.h = scene.support * scene.dx
         self.kernel = KernelParams(self.h, normalisation(scene.dim, self.h), True if scene.dim == 3 else None)
+        self.particles = p = scene_particles(scene)
         self.groups = list(dict.fromkeys(b.wall for b in scene.blocks if b.wall is not None))
         rho0 = np.array([m.rho0 for m in scene.materials])
-        self.particles = p = build_particles(scene, rho0, self.groups)
         self.v_max, self.v_max_source = velocity_scale(scene, p, self.groups)
         self.eos = tait_for(rho0, self.v_max, mach=scene.mach)
         g = scene.effects["gravity"]["g"] + (0.0,) * (3 - self.dim) if "gravity" in scene.effects else (0.0,) * 3

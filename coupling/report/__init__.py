@@ -9,15 +9,17 @@ from __future__ import annotations
 
 import json
 import math
-import warnings
 from pathlib import Path
 
 import numpy as np
 
 from coupling.report import figures, render
-from coupling.report.bed import bed_series, read_snapshot, snapshot_files
-from coupling.report.markdown import write_markdown
+from coupling.report.bed import Snapshot, bed_series, read_snapshot, snapshot_files
+from coupling.report.markdown import floor_notes, write_markdown
 from coupling.report.series import describe_series, read_run, series_figure, summary
+from sph_core.kernel import normalisation
+from sph_core.levels import floor_level, level_points
+from sph_core.monitors import LEVEL_STEP
 from sph_core.schema import SceneError
 
 
@@ -41,26 +43,82 @@ def scour_signals(data: dict, probes: dict) -> dict[str, np.ndarray]:
     return out
 
 
-def _peak(t: np.ndarray, v: np.ndarray) -> dict:
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)
-        if not np.isfinite(v).any():
-            return {"max_m": math.nan, "t_max_s": math.nan, "final_m": math.nan}
-        k = int(np.nanargmax(v))
-        return {"max_m": float(v[k]), "t_max_s": float(t[k]), "final_m": float(v[-1])}
+FLOOR_TOLERANCE = 0.25  # a scour within this many spacings of the depth to the floor reached it
+
+
+def floor_depths(s: Snapshot, probes: dict) -> dict[str, float]:
+    """Depth to the fixed floor at each probe in snapshot s (the run's first), as the scour
+    monitor reads it there (sph_core.monitors): the bed level of the probe's material at its point
+    (sph_core.levels, as the monitor's level at the start) minus the floor's top (floor_level:
+    half a spacing below the material's lowest mobile particle); nan where there is no such bed or
+    the snapshot lacks mass and density."""
+    d = s.data
+    out = {}
+    for name, p in probes.items():
+        out[name] = math.nan
+        if p.get("material") not in s.materials or "mass" not in d or "density" not in d:
+            continue
+        select = (d["wall_group"] < 0) & (d["material"] == s.materials.index(p["material"]))
+        bed0 = level_points(d["position"], d["mass"] / d["density"], select, p["point"], s.dim, s.h,
+                            normalisation(s.dim, s.h), LEVEL_STEP * s.dx, on_floor=True)[0]
+        out[name] = float(bed0 - floor_level(d["position"], select, s.dim, s.dx))
+    return out
+
+
+def to_floor(v: np.ndarray, floor: float) -> tuple[np.ndarray, np.ndarray]:
+    """(a scour series, where it was nan after finite values). Runs written before the monitors
+    read the floor have nan where the bed was eroded down to it: there the series becomes
+    `floor`, the depth to the floor, or where that is unknown (nan) the last finite value."""
+    v = np.array(v, dtype=np.float64)
+    finite = np.isfinite(v)
+    gone = ~finite & (np.cumsum(finite) > 0)
+    if gone.any():
+        if math.isfinite(floor):
+            v[gone] = floor
+        else:
+            v = v[np.maximum.accumulate(np.where(finite, np.arange(v.size), 0))]
+    return v, gone
+
+
+def _peak(t: np.ndarray, v: np.ndarray, floor: float = math.nan, dx: float = math.nan) -> dict:
+    """Largest scour of a probe's series (and when), its final value, the depth to the floor
+    there (floor_m) and whether the scour reached it within FLOOR_TOLERANCE dx (reached_floor: at
+    any time; final_at_floor: at the end); a nan after finite values is the floor reached
+    (to_floor)."""
+    v, gone = to_floor(v, floor)
+    out = {"max_m": math.nan, "t_max_s": math.nan, "final_m": math.nan, "floor_m": floor,
+           "reached_floor": False, "final_at_floor": False}
+    if not np.isfinite(v).any():
+        return out
+    k = int(np.nanargmax(v))
+    reached = gone | (v >= floor - FLOOR_TOLERANCE * dx)  # all False where floor or dx is nan
+    out.update(max_m=float(v[k]), t_max_s=float(t[k]), final_m=float(v[-1]),
+               reached_floor=bool(reached.any()), final_at_floor=bool(reached[-1]))
+    return out
 
 
 def _bed_summary(b) -> dict:
-    """Largest scour and deposit on the final bed, and where; largest scour over all snapshots."""
+    """Largest scour and deposit on the final bed, and where; largest scour over all snapshots.
+    A scour where the bed was eroded down to the floor (bed_series: at_floor) is the depth to the
+    floor; reached_floor where the deepest point is at the floor (at_floor, or within
+    FLOOR_TOLERANCE dx of it), with the depth to the floor there (floor_m)."""
     final = b.scour[-1]
     grid = np.meshgrid(*b.axes, indexing="xy")
     out = {"times_s": b.times.tolist(), "points": int(final.size), "files": [str(f) for f in b.files]}
     if np.isfinite(final).any():
+        depth = b.level[0] - b.floor  # depth to the floor at each point (nan where unknown)
+        at_floor = np.zeros(b.level.shape, bool) if b.at_floor is None else b.at_floor
+        reached = (at_floor | (b.scour >= depth - FLOOR_TOLERANCE * b.dx)).reshape(len(b.times), -1)
         k, j = int(np.nanargmax(final)), int(np.nanargmin(final))
-        out["final_max_scour"] = {"m": float(final.flat[k]), "at": [float(g.flat[k]) for g in grid]}
+        out["final_max_scour"] = {"m": float(final.flat[k]), "at": [float(g.flat[k]) for g in grid],
+                                  "reached_floor": bool(reached[-1, k]), "floor_m": float(depth.flat[k])}
         out["final_max_deposit"] = {"m": float(-final.flat[j]), "at": [float(g.flat[j]) for g in grid]}
-        peaks = np.nanmax(b.scour.reshape(len(b.times), -1), axis=1)
-        out["max_scour_over_time"] = {"m": float(np.nanmax(peaks)), "t_s": float(b.times[int(np.nanargmax(peaks))])}
+        scour = b.scour.reshape(len(b.times), -1)
+        peaks = np.nanmax(scour, axis=1)
+        kt = int(np.nanargmax(peaks))
+        kp = int(np.nanargmax(scour[kt]))
+        out["max_scour_over_time"] = {"m": float(peaks[kt]), "t_s": float(b.times[kt]),
+                                      "reached_floor": bool(reached[kt, kp])}
     return out
 
 
@@ -70,9 +128,11 @@ def _snapshot_outputs(folder: Path, data: dict, times, vtk: bool) -> dict:
     out = {"folder": str(folder), "snapshots": len(files), "figures": []}
     probes = scour_signals(data, first.probes) if data else {}
     if probes:
-        out["scour_probes"] = {name: {**_peak(data["time"], v), "point": first.probes[name]["point"]}
-                               for name, v in probes.items()}
-        out["figures"].append(figures.scour_probes(folder / "scour_probes.png", data["time"], probes,
+        floor = floor_depths(first, {n: first.probes[n] for n in probes})
+        out["scour_probes"] = {name: {**_peak(data["time"], v, floor[name], first.dx),
+                                      "point": first.probes[name]["point"]} for name, v in probes.items()}
+        series = {name: to_floor(v, floor[name])[0] for name, v in probes.items()}
+        out["figures"].append(figures.scour_probes(folder / "scour_probes.png", data["time"], series,
                                                    {n: first.probes[n]["point"] for n in probes}))
     b = bed_series(folder, times)
     if b is not None:
@@ -92,7 +152,12 @@ def _snapshot_outputs(folder: Path, data: dict, times, vtk: bool) -> dict:
 
 def report(folder: Path, times: list[float] | None = None, vtk: bool = False) -> dict:
     """Everything above for the run folder; returns the figures as a dict (the --json object).
-    times: bed profiles at the snapshots nearest to these times (default: every snapshot)."""
+    times: bed profiles at the snapshots nearest to these times (default: every snapshot).
+    A sweep's folder (SWEEP/sweep.json): coupling.report.sweep."""
+    from coupling.report.sweep import is_sweep, sweep_report
+
+    if is_sweep(folder):
+        return sweep_report(folder, times=times, vtk=vtk)
     folder = Path(folder)
     data, units = read_run(folder)
     stats = summary(data, units)
@@ -119,11 +184,16 @@ def _run_summary(path: Path) -> dict:
 
 
 def describe(r: dict) -> str:
+    if "sweep" in r:
+        from coupling.report.sweep import describe_sweep
+
+        return describe_sweep(r)
     lines = [describe_series(r)]
     for c in r["components"]:
         for name, p in c.get("scour_probes", {}).items():
-            lines.append(f"scour at {name} {p['point']}: max {p['max_m']:.4g} m at t = {p['t_max_s']:.4g} s, "
-                         f"final {p['final_m']:.4g} m")
+            at_max, at_end = floor_notes(p)
+            lines.append(f"scour at {name} {p['point']}: max {p['max_m']:.4g} m{at_max} at t = {p['t_max_s']:.4g} s, "
+                         f"final {p['final_m']:.4g} m{at_end}")
         bed = c.get("bed", {})
         if "final_max_scour" in bed:
             s, d = bed["final_max_scour"], bed["final_max_deposit"]

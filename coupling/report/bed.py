@@ -1,8 +1,13 @@
 """Bed level from a run's particle snapshots: a profile along x (2D) or a topography grid over
 (x, y) (3D) at every snapshot, the top of the soil materials by sph_core.levels (the 1/2 level of
 the kernel-summed soil volume fraction; accurate to about a quarter spacing on a bed that is flat
-over the kernel support, blurred over h = 2.4 dx). Saved as <snapshots' folder>/bed/bed.h5 and
-one CSV per snapshot time."""
+over the kernel support, blurred over h = 2.4 dx). Where a point had a bed at the first
+snapshot and none later (the level nan there: eroded down to the fixed floor) the level is the
+floor's top (floor_level of the soil at the first snapshot: half a spacing below its lowest mobile
+particle, as the scour monitors read it, sph_core.monitors), so the scour there is the depth to
+the floor; such points are marked at_floor. Points without a bed at the first snapshot stay nan.
+Saved, with those filled values, as <snapshots' folder>/bed/bed.h5 (with the at_floor mask, 1
+where filled, and the floor's top, attribute floor_m) and one CSV per snapshot time."""
 from __future__ import annotations
 
 import csv
@@ -17,7 +22,7 @@ import numpy as np
 from sph_core.atomic import atomic_write_text
 from sph_core.h5read import attribute, dataset, listing, open_h5
 from sph_core.kernel import normalisation
-from sph_core.levels import level_points
+from sph_core.levels import floor_level, level_points
 from sph_core.monitors import LEVEL_STEP
 from sph_core.output import write_h5
 from sph_core.schema import SceneError
@@ -149,8 +154,11 @@ def bed_points(s: Snapshot, spacing: float | None = None) -> tuple[list[np.ndarr
 class BedSeries:
     times: np.ndarray  # (k,)
     axes: list  # [x] or [x, y]
-    level: np.ndarray  # (k, nx) or (k, ny, nx); nan where no soil
+    level: np.ndarray  # (k, nx) or (k, ny, nx); nan where no soil; the floor's top where at_floor
     files: list  # [bed.h5, csv...]
+    at_floor: np.ndarray | None = None  # like level: a bed at the start, eroded down to the floor
+    floor: float = math.nan  # the floor's top [m] (floor_level of the soil at the first snapshot)
+    dx: float = math.nan  # particle spacing [m]
 
     @property
     def scour(self) -> np.ndarray:
@@ -160,7 +168,9 @@ class BedSeries:
 
 def bed_series(folder: Path, times: list[float] | None = None, spacing: float | None = None) -> BedSeries | None:
     """Bed levels at every snapshot in folder/snapshots (or those nearest to `times`, always with
-    the first); None when the run has no soil. Writes folder/bed/bed.h5 and bed_t<time>.csv."""
+    the first); None when the run has no soil. Where a point had a bed at the first snapshot and
+    the level is nan later (eroded down to the floor), the floor's top, marked at_floor. Writes
+    folder/bed/bed.h5 and bed_t<time>.csv."""
     files = snapshot_files(folder)
     if not files:
         return None
@@ -178,7 +188,11 @@ def bed_series(folder: Path, times: list[float] | None = None, spacing: float | 
         s = read_snapshot(f)
         ts.append(s.time)
         levels.append(bed_levels(s, points).reshape(shape))
-    series = BedSeries(np.array(ts), axes, np.array(levels), [])
+    level = np.array(levels)
+    floor = floor_level(first.data["position"], soil_mask(first), first.dim, first.dx)
+    at_floor = np.isfinite(level[0]) & np.isnan(level)  # a bed at the start, none now
+    level[at_floor] = floor
+    series = BedSeries(np.array(ts), axes, level, [], at_floor, floor, first.dx)
     series.files = _save(Path(folder) / "bed", series, first)
     return series
 
@@ -190,8 +204,10 @@ def _time_of(path: Path) -> float:
 
 def _save(folder: Path, b: BedSeries, s: Snapshot) -> list[Path]:
     names = ["x", "y"][: len(b.axes)]
-    data = {"time": b.times, **dict(zip(names, b.axes)), "level": b.level, "scour": b.scour}
-    write_h5(folder / "bed.h5", data, {"dx": s.dx, "dim": s.dim, "method": METHOD,
+    at_floor = np.zeros(b.level.shape, bool) if b.at_floor is None else b.at_floor
+    data = {"time": b.times, **dict(zip(names, b.axes)), "level": b.level, "scour": b.scour,
+            "at_floor": at_floor.astype(np.uint8)}
+    write_h5(folder / "bed.h5", data, {"dx": s.dx, "dim": s.dim, "method": METHOD, "floor_m": b.floor,
                                        "soil_materials": json.dumps(s.soil)})
     files = [folder / "bed.h5"]
     grid = np.meshgrid(*b.axes, indexing="xy")

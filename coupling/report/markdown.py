@@ -1,5 +1,5 @@
-"""RUN/report.md: the key figures of a report (cost, scour at the probes, the deepest scour on
-the final bed and where) and its pictures, as markdown."""
+"""RUN/report.md: the key figures of a report (cost, scour at the probes, marked where eroded to
+the floor, the deepest scour on the final bed and where) and its pictures, as markdown."""
 from __future__ import annotations
 
 import math
@@ -16,6 +16,15 @@ def _f(x, unit: str = "", digits: int = 4) -> str:
     if isinstance(x, bool) or not isinstance(x, (int, float)):
         return str(x)
     return f"{x:.{digits}g}{unit}"
+
+
+def floor_notes(probe: dict) -> tuple[str, str]:
+    """(after the max, after the final value) of a scour probe: " (eroded to the floor)" after the
+    final value where it is at the floor, else after the max where that reached it."""
+    note = " (eroded to the floor)"
+    if probe.get("final_at_floor"):
+        return "", note
+    return (note if probe.get("reached_floor") else ""), ""
 
 
 def _megabytes(n):
@@ -43,8 +52,9 @@ def write_markdown(path: Path, r: dict) -> Path:
         probes = c.get("scour_probes", {})
         if probes:
             lines += ["| scour probe | at [m] | max scour [m] | when [s] | final [m] |", "|---|---|---|---|---|"]
-            lines += [f"| {n} | {', '.join(f'{x:g}' for x in p['point'])} | {_f(p['max_m'])} | "
-                      f"{_f(p['t_max_s'])} | {_f(p['final_m'])} |" for n, p in probes.items()]
+            notes = {n: floor_notes(p) for n, p in probes.items()}
+            lines += [f"| {n} | {', '.join(f'{x:g}' for x in p['point'])} | {_f(p['max_m'])}{notes[n][0]} | "
+                      f"{_f(p['t_max_s'])} | {_f(p['final_m'])}{notes[n][1]} |" for n, p in probes.items()]
             lines.append("")
         bed = c.get("bed", {})
         if "final_max_scour" in bed:

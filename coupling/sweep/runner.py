@@ -1,0 +1,268 @@
+"""A sweep run on Dask distributed: every variant checked before any starts, then one task per
+variant on a local cluster (workers x numba threads within the machine's cores) or on the
+cluster a scheduler address names; DIR/sweep.json keeps each variant's values, command and
+status, so a sweep started again skips what finished and resumes what was interrupted."""
+from __future__ import annotations
+
+import json
+import logging
+import math
+import os
+import shlex
+import signal
+import sys
+import time
+import uuid
+from dataclasses import dataclass
+from pathlib import Path
+
+from coupling.sweep.plan import Plan, Variant
+from coupling.sweep.worker import TOPIC, run_variant
+from sph_core.atomic import atomic_write_json
+from sph_core.checkpoint import CHECKPOINT
+from sph_core.interrupt import SIGNALS, StopRequest
+from sph_core.schema import SceneError, UsageError
+
+SWEEP_FILE = "sweep.json"
+VERSION = 1
+GEOMETRY_CHECK_MAX = 2_000_000  # particles: up to this many, a variant's blocks are built to check them
+SAME_END = 1e-9  # relative: a run that reached the end time up to round-off is finished
+
+
+@dataclass
+class Job:
+    variant: Variant
+    argv: list[str]  # of kolk run, as the worker runs it
+    command: list[str]  # the same as one plain `kolk` command line, for sweep.json
+    fingerprint: str
+    estimate: dict  # sph_core.preflight's totals
+    action: str  # "run", "resume" or "skip"
+    status: str = "pending"
+    wall_s: float | None = None
+
+
+def machine_cores() -> int:
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+
+
+def _fingerprint(run) -> str:
+    if run.coupled:
+        from coupling.checkpoint import fingerprint
+
+        return fingerprint(run.scene)
+    from sph_core.checkpoint import fingerprint
+
+    return fingerprint(run.scene)
+
+
+def _earlier(out: Path) -> dict:
+    """The variants of the sweep.json an earlier run of the sweep left, by name."""
+    path = out / SWEEP_FILE
+    if not path.is_file():
+        return {}
+    try:
+        data = json.loads(path.read_text())
+        return {v["name"]: v for v in data["variants"]}
+    except (ValueError, KeyError, TypeError) as e:
+        raise SceneError(f"{path}: not a sweep record kolk can read ({e}); give another --out") from None
+
+
+def _state(folder: Path) -> tuple[str, float]:
+    """("none" | "checkpoint" | "files", the end time it reached) of a variant's folder."""
+    run_json = folder / "run.json"
+    reached = -math.inf
+    if run_json.is_file():
+        try:
+            summary = json.loads(run_json.read_text())
+            reached = float(summary.get("sim_time", -math.inf)) if summary.get("status") == "finished" else reached
+        except (ValueError, TypeError, AttributeError):
+            pass
+    if (folder / CHECKPOINT).is_file():
+        return "checkpoint", reached
+    return ("files" if any((folder / n).exists() for n in ("run.json", "timeseries.h5")) else "none"), reached
+
+
+def check(plan: Plan, out: Path, options: list[str], overwrite: bool) -> list[Job]:
+    """Every variant checked as `kolk run` checks it (sph_core.preflight included), and its
+    particles built where they are few, before any starts; a problem is a one-line error naming
+    the variant."""
+    from coupling.cli import parser
+    from coupling.cli_run import prepare
+    from sph_core.particles import scene_particles
+
+    earlier = _earlier(out)
+    jobs = []
+    for v in plan.variants:
+        folder = out / v.name
+        argv = v.argv(plan.scene, folder, options)
+        state, reached = _state(folder)
+        action = "run" if overwrite or state == "none" else ("resume" if state == "checkpoint" else "run")
+        flags = ["--resume"] if action == "resume" else (["--overwrite"] if state != "none" else [])
+        try:
+            args = parser().parse_args([*argv, *flags])
+            run = prepare(args)
+            if run.total["particles"] <= GEOMETRY_CHECK_MAX:
+                for scene in run.scenes:
+                    scene_particles(scene)  # the blocks at this dx: inside the domain, clear of walls
+        except SystemExit:
+            raise UsageError(f"variant {v.name}: kolk run {shlex.join(argv)}: not a valid command line") from None
+        except SceneError as e:
+            raise type(e)(f"variant {v.name}: {' '.join(str(e).split())}") from None
+        fp = _fingerprint(run)
+        before = earlier.get(v.name, {})
+        if action == "resume" and before.get("fingerprint", fp) != fp:
+            raise UsageError(f"{folder}: holds a run of this variant as the scene was before (the scene or its "
+                             "values changed since); --overwrite runs it again")
+        if action == "resume" and reached >= run.total["end_time"] * (1 - SAME_END):
+            action = "skip"
+        command = ["kolk", *(a for a in argv if a != "--quiet")]
+        job = Job(v, [*argv, *flags], command, fp, run.total, action)
+        if action == "skip":
+            job.status, job.wall_s = "finished", before.get("wall_s")
+        jobs.append(job)
+    return jobs
+
+
+def _record(out: Path, plan: Plan, jobs: list[Job], info: dict) -> None:
+    variants = [{"name": j.variant.name, "folder": j.variant.name, "values": j.variant.values,
+                 "member": j.variant.member, "command": j.command, "fingerprint": j.fingerprint,
+                 "particles": j.estimate["particles"], "status": j.status, "wall_s": j.wall_s} for j in jobs]
+    atomic_write_json(out / SWEEP_FILE, {"kind": "kolk-sweep", "version": VERSION, "scene": str(plan.scene),
+                                         "source": plan.source, "keys": plan.keys, "zip": plan.zip,
+                                         "ensemble": plan.ensemble, **info, "variants": variants})
+
+
+def _workers(jobs: list[Job], workers: int | None, threads: int | None, scheduler: str | None) -> tuple[int, int]:
+    """(workers, numba threads per worker), checked against the machine's cores and memory."""
+    if scheduler is not None:
+        return workers or 0, threads or 1
+    from sph_core.preflight import physical_memory
+
+    cores = machine_cores()
+    todo = [j for j in jobs if j.action != "skip"]
+    workers = workers or max(1, min(len(todo), cores))
+    threads = threads or max(1, cores // workers)
+    if workers < 1 or threads < 1:
+        raise UsageError(f"--workers = {workers}, --threads-per-worker = {threads}: each must be >= 1")
+    if workers * threads > cores:
+        raise UsageError(f"--workers = {workers} x --threads-per-worker = {threads} = {workers * threads} threads: "
+                         f"more than this machine's {cores} cores (runs sharing cores slow each other down)")
+    biggest = sorted((j.estimate["memory_bytes"] for j in todo), reverse=True)[:workers]
+    if sum(biggest) > physical_memory():
+        raise UsageError(f"{workers} variants at once need about {sum(biggest) / 1e9:.1f} GB, more than this "
+                         f"machine's {physical_memory() / 1e9:.1f} GB: give fewer --workers")
+    return workers, threads
+
+
+class Progress:
+    """One line per variant event on stderr (running, progress with an ETA, finished, failed)."""
+
+    def __init__(self, quiet: bool) -> None:
+        self.quiet = quiet
+        self.running: set[str] = set()
+        self.first: dict[str, tuple[float, float]] = {}
+
+    def say(self, text: str) -> None:
+        if not self.quiet:
+            print(f"kolk sweep: {text}", file=sys.stderr, flush=True)
+
+    def __call__(self, event) -> None:
+        _, m = event
+        name = m.get("variant")
+        if m.get("state") == "running":
+            self.running.add(name)
+            self.say(f"{name}: running")
+        elif m.get("state") == "progress":
+            t0, w0 = self.first.setdefault(name, (m["t"], m["wall_s"]))
+            rate = (m["wall_s"] - w0) / (m["t"] - t0) if m["t"] > t0 else math.nan
+            eta = f", ETA {(m['end'] - m['t']) * rate / 60:.1f} min" if math.isfinite(rate) else ""
+            self.say(f"{name}: t = {m['t']:.4g} of {m['end']:.4g} s{eta}")
+        elif m.get("state") == "done":
+            self.say(f"{name}: {m['status']} ({m['wall_s']:.1f} s)")
+
+
+def _client(workers: int, threads: int, scheduler: str | None):
+    import dask
+    from distributed import Client, LocalCluster
+
+    dask.config.set({"distributed.scheduler.allowed-failures": 0})  # a crashed variant is not run again
+    if scheduler is not None:
+        return Client(scheduler), None
+    env = {"NUMBA_NUM_THREADS": str(threads), "OMP_NUM_THREADS": str(threads)}
+    previous = {s: signal.signal(s, signal.SIG_IGN) for s in SIGNALS}  # inherited by the workers: a Ctrl-C
+    try:  # reaches the whole process group, and the sweep, not the workers, decides how they stop
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, memory_limit=0,
+                               dashboard_address=":0", silence_logs=logging.ERROR, env=env)
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+    return Client(cluster), cluster
+
+
+def run_sweep(plan: Plan, out: Path, jobs: list[Job], *, workers: int | None = None, threads: int | None = None,
+              scheduler: str | None = None, quiet: bool = False) -> dict:
+    """Run the jobs' variants that are not finished; return the sweep's summary (sweep.json's)."""
+    workers, threads = _workers(jobs, workers, threads, scheduler)
+    for j in jobs:
+        j.argv = [*j.argv, "--quiet", "--threads", str(threads)]
+    out.mkdir(parents=True, exist_ok=True)
+    todo = [j for j in jobs if j.action != "skip"]
+    progress = Progress(quiet)
+    info = {"workers": workers, "threads_per_worker": threads, "scheduler": scheduler}
+    t0 = time.perf_counter()
+    for j in jobs:
+        if j.action == "skip":
+            progress.say(f"{j.variant.name}: finished before, skipped")
+    _record(out, plan, jobs, info)
+    if todo:
+        _run_jobs(plan, out, todo, jobs, info, progress, workers, threads, scheduler)
+    info["wall_s"] = time.perf_counter() - t0
+    _record(out, plan, jobs, info)
+    return json.loads((out / SWEEP_FILE).read_text())
+
+
+def _run_jobs(plan, out, todo, jobs, info, progress, workers, threads, scheduler) -> None:
+    from distributed import Event
+
+    client, cluster = _client(workers, threads, scheduler)
+    stop_name = f"kolk-sweep-stop-{uuid.uuid4().hex}"
+    try:
+        info["dashboard"] = client.dashboard_link
+        progress.say(f"{len(todo)} variants on {workers or len(client.scheduler_info()['workers'])} workers x "
+                     f"{threads} threads; Dask dashboard: {client.dashboard_link}")
+        client.subscribe_topic(TOPIC, progress)
+        order = sorted(todo, key=lambda j: -j.estimate["particles"] * max(j.estimate["steps"], 1))
+        futures = {client.submit(run_variant, j.variant.name, j.argv, stop_name, key=f"kolk-{j.variant.name}-{k}-"
+                                 f"{stop_name[-8:]}", pure=False, priority=len(order) - k): j
+                   for k, j in enumerate(order)}
+        for j in todo:
+            j.status = "pending"
+        with StopRequest() as stop:
+            left = dict(futures)
+            while left:
+                for f in [f for f in left if f.done()]:
+                    _finish(f, left.pop(f))
+                    _record(out, plan, jobs, info)
+                if stop() and not Event(stop_name, client=client).is_set():
+                    Event(stop_name, client=client).set()
+                    progress.say("stopping: running variants write a checkpoint; the rest stay pending")
+                    waiting = [f for f, j in left.items() if j.variant.name not in progress.running]
+                    client.cancel(waiting)
+                    for f in waiting:
+                        left.pop(f)
+                time.sleep(0.2)
+            if stop():
+                info["interrupted"] = stop.signum
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def _finish(future, job: Job) -> None:
+    try:
+        result = future.result()
+        job.status, job.wall_s = result["status"], result["wall_s"]
+    except Exception as e:  # the worker died (a crash, or killed): the variant resumes next time
+        job.status = (f"failed: the worker running it died ({type(e).__name__}); run the sweep again to resume it "
+                      "from its latest checkpoint")
