@@ -273,6 +273,8 @@ def _vs_key(folder: Path, key: str, keys: list[str], groups: list[dict], names: 
         return None
     plt = pyplot()
     xs = [g["values"][key] for g in done]
+    if len(set(map(str, xs))) < 2:
+        return None  # one value: nothing to plot against
     numeric = all(_number(x) for x in xs)
     order = list(dict.fromkeys(map(str, xs)))
     pos = (lambda x: float(x)) if numeric else (lambda x: float(order.index(str(x))))
