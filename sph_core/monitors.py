@@ -110,11 +110,14 @@ class Monitors:
                                   LEVEL_STEP * s.scene.dx, on_floor=kind != "surface")[0])
 
     def _level(self, spec) -> float:
-        """_column(), but for a bed or scour monitor whose point had a bed at the start and has
-        none now (eroded down to the floor) the floor's top at the start."""
+        """_column(), but for a bed or scour monitor whose point had a bed at the start: the
+        floor's top at the start where it has none now (eroded down to the floor) or reads
+        below that top (the kernel sum over a last sparse layer of grains; the fixed floor is
+        the lowest a bed can be)."""
         level = self._column(spec)
-        if math.isnan(level) and math.isfinite(self.bed0.get(spec[0], math.nan)):
-            return self.floor[spec[2]]
+        if math.isfinite(self.bed0.get(spec[0], math.nan)):
+            floor = self.floor[spec[2]]
+            return floor if math.isnan(level) or level < floor else level
         return level
 
     def units(self) -> dict:

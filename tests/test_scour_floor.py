@@ -41,6 +41,8 @@ def test_scour_down_to_the_floor_reads_the_depth_to_the_floor():
     assert v["scour"] == pytest.approx(0.06, abs=0.1 * dx)  # the lowest centre itself would read 0.05
     assert v["bed"] == pytest.approx(0.0, abs=1e-12)
     assert math.isnan(v["beyond"])  # no bed at the start: still none
+    monitors._column = lambda spec: -0.3 * dx  # a sparse last layer read below the floor's top
+    assert monitors.scene_values()["scour"] == pytest.approx(monitors.bed0["scour"], abs=1e-12)  # the floor
 
 
 def write_run(folder, series: dict, probes: dict, gap: bool = False):

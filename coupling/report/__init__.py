@@ -172,15 +172,20 @@ def report(folder: Path, times: list[float] | None = None, vtk: bool = False) ->
     return result
 
 
-def _run_summary(path: Path) -> dict:
-    """RUN/run.json, the summary `kolk run` wrote; junk there is a one-line SceneError."""
+def json_object(path: Path, what: str) -> dict:
+    """A JSON object kolk wrote (`what`: a run summary, a sweep file); junk there is a one-line SceneError."""
     try:
-        summary = json.loads(path.read_bytes())
+        obj = json.loads(path.read_bytes())
     except (OSError, ValueError) as e:
-        raise SceneError(f"{path}: not a readable run summary (JSON): {e}") from None
-    if not isinstance(summary, dict):
-        raise SceneError(f"{path}: not a run summary: expected a JSON object, got {type(summary).__name__}")
-    return summary
+        raise SceneError(f"{path}: not a readable {what} (JSON): {' '.join(str(e).split())}") from None
+    if not isinstance(obj, dict):
+        raise SceneError(f"{path}: not a {what}: expected a JSON object, got {type(obj).__name__}")
+    return obj
+
+
+def _run_summary(path: Path) -> dict:
+    """RUN/run.json, the summary `kolk run` wrote."""
+    return json_object(path, "run summary")
 
 
 def describe(r: dict) -> str:

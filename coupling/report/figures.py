@@ -46,13 +46,18 @@ def bed_profiles(path: Path, b: BedSeries) -> Path:
     top.set_title(f"bed profile{where} (grey: snapshots between)", fontsize=9)
     top.legend(fontsize=8)
     bottom.plot(x, level[0] - level[-1], color="C3", lw=1.0)
+    scour_axes(bottom, top)
+    fig.tight_layout()
+    return save_figure(fig, path)
+
+
+def scour_axes(bottom, top) -> None:
+    """The scour panel's zero line and labels under a bed-level panel; both gridded."""
     bottom.axhline(0.0, color="0.6", lw=0.8)
     bottom.set_ylabel("scour [m]")
     bottom.set_xlabel("x [m]")
     for ax in (top, bottom):
         ax.grid(alpha=0.3)
-    fig.tight_layout()
-    return save_figure(fig, path)
 
 
 def bed_map(path: Path, b: BedSeries) -> Path:

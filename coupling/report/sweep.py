@@ -18,10 +18,10 @@ from pathlib import Path
 
 import numpy as np
 
-from coupling.report import (_bed_summary, _peak, _run_summary, floor_depths, scour_signals, snapshot_folders,
-                             to_floor)
+from coupling.report import (_bed_summary, _peak, _run_summary, floor_depths, json_object, scour_signals,
+                             snapshot_folders, to_floor)
 from coupling.report.bed import bed_series, read_snapshot, snapshot_files
-from coupling.report.figures import _profile
+from coupling.report.figures import _profile, scour_axes
 from coupling.report.markdown import _f
 from coupling.report.plotting import pyplot, save_figure
 from coupling.report.series import read_run
@@ -41,12 +41,7 @@ def is_sweep(folder: Path) -> bool:
 def read_sweep(folder: Path) -> dict:
     """SWEEP/sweep.json, checked; junk or a missing key is a one-line SceneError naming both."""
     path = Path(folder) / SWEEP_FILE
-    try:
-        s = json.loads(path.read_bytes())
-    except (OSError, ValueError) as e:
-        raise SceneError(f"{path}: not a readable sweep file (JSON): {' '.join(str(e).split())}") from None
-    if not isinstance(s, dict):
-        raise SceneError(f"{path}: not a sweep file: expected a JSON object, got {type(s).__name__}")
+    s = json_object(path, "sweep file")
     if s.get("kind") != "kolk-sweep":
         raise SceneError(f"{path}: 'kind' = {s.get('kind')!r}: expected 'kolk-sweep' (a file `kolk sweep` wrote)")
     if s.get("version") != 1:
@@ -363,11 +358,7 @@ def _bed_overlays(folder: Path, curves, colour, labels) -> list[Path]:
         top.set_title(f"final bed{where}{f' ({part})' if part else ''}, every variant (dashed: initial)", fontsize=9)
         top.set_ylabel("bed level [m]")
         top.legend(fontsize=7)
-        bottom.axhline(0.0, color="0.6", lw=0.8)
-        bottom.set_ylabel("scour [m]")
-        bottom.set_xlabel("x [m]")
-        for ax in (top, bottom):
-            ax.grid(alpha=0.3)
+        scour_axes(bottom, top)
         fig.tight_layout()
         out.append(save_figure(fig, folder / f"sweep_bed_profiles{'_' + _file_name(part) if part else ''}.png"))
     return out
