@@ -68,10 +68,14 @@ def floor_depths(s: Snapshot, probes: dict) -> dict[str, float]:
 def to_floor(v: np.ndarray, floor: float) -> tuple[np.ndarray, np.ndarray]:
     """(a scour series, where it was nan after finite values). Runs written before the monitors
     read the floor have nan where the bed was eroded down to it: there the series becomes
-    `floor`, the depth to the floor, or where that is unknown (nan) the last finite value."""
+    `floor`, the depth to the floor, or where that is unknown (nan) the last finite value; and a
+    scour deeper than the floor (read below it, as monitors did before they stopped at the
+    floor) is the depth to the floor."""
     v = np.array(v, dtype=np.float64)
     finite = np.isfinite(v)
     gone = ~finite & (np.cumsum(finite) > 0)
+    if math.isfinite(floor):
+        np.minimum(v, floor, out=v, where=finite)
     if gone.any():
         if math.isfinite(floor):
             v[gone] = floor
@@ -83,17 +87,18 @@ def to_floor(v: np.ndarray, floor: float) -> tuple[np.ndarray, np.ndarray]:
 def _peak(t: np.ndarray, v: np.ndarray, floor: float = math.nan, dx: float = math.nan) -> dict:
     """Largest scour of a probe's series (and when), its final value, the depth to the floor
     there (floor_m) and whether the scour reached it within FLOOR_TOLERANCE dx (reached_floor: at
-    any time; final_at_floor: at the end); a nan after finite values is the floor reached
-    (to_floor)."""
+    any time, first at t_floor_s; final_at_floor: at the end); a nan after finite values is the
+    floor reached (to_floor)."""
     v, gone = to_floor(v, floor)
     out = {"max_m": math.nan, "t_max_s": math.nan, "final_m": math.nan, "floor_m": floor,
-           "reached_floor": False, "final_at_floor": False}
+           "reached_floor": False, "final_at_floor": False, "t_floor_s": math.nan}
     if not np.isfinite(v).any():
         return out
     k = int(np.nanargmax(v))
     reached = gone | (v >= floor - FLOOR_TOLERANCE * dx)  # all False where floor or dx is nan
     out.update(max_m=float(v[k]), t_max_s=float(t[k]), final_m=float(v[-1]),
-               reached_floor=bool(reached.any()), final_at_floor=bool(reached[-1]))
+               reached_floor=bool(reached.any()), final_at_floor=bool(reached[-1]),
+               t_floor_s=float(t[int(np.argmax(reached))]) if reached.any() else math.nan)
     return out
 
 

@@ -2,10 +2,11 @@
 (x, y) (3D) at every snapshot, the top of the soil materials by sph_core.levels (the 1/2 level of
 the kernel-summed soil volume fraction; accurate to about a quarter spacing on a bed that is flat
 over the kernel support, blurred over h = 2.4 dx). Where a point had a bed at the first
-snapshot and none later (the level nan there: eroded down to the fixed floor) the level is the
-floor's top (floor_level of the soil at the first snapshot: half a spacing below its lowest mobile
-particle, as the scour monitors read it, sph_core.monitors), so the scour there is the depth to
-the floor; such points are marked at_floor. Points without a bed at the first snapshot stay nan.
+snapshot and none later (the level nan there: eroded down to the fixed floor), or a level read
+below the floor (a last sparse layer of grains), the level is the floor's top (floor_level of
+the soil at the first snapshot: half a spacing below its lowest mobile particle, as the scour
+monitors read it, sph_core.monitors), so the scour there is the depth to the floor; such points
+are marked at_floor. Points without a bed at the first snapshot stay nan.
 Saved, with those filled values, as <snapshots' folder>/bed/bed.h5 (with the at_floor mask, 1
 where filled, and the floor's top, attribute floor_m) and one CSV per snapshot time."""
 from __future__ import annotations
@@ -190,7 +191,8 @@ def bed_series(folder: Path, times: list[float] | None = None, spacing: float | 
         levels.append(bed_levels(s, points).reshape(shape))
     level = np.array(levels)
     floor = floor_level(first.data["position"], soil_mask(first), first.dim, first.dx)
-    at_floor = np.isfinite(level[0]) & np.isnan(level)  # a bed at the start, none now
+    with np.errstate(invalid="ignore"):  # a bed at the start, none now or read below the floor (as the monitors)
+        at_floor = np.isfinite(level[0]) & (np.isnan(level) | (level < floor))
     level[at_floor] = floor
     series = BedSeries(np.array(ts), axes, level, [], at_floor, floor, first.dx)
     series.files = _save(Path(folder) / "bed", series, first)

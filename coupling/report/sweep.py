@@ -31,7 +31,7 @@ from sph_core.schema import SceneError, UsageError
 SWEEP_FILE = "sweep.json"
 COST = ("particles", "steps", "macro_steps", "wall_s")  # from each variant's run.json
 STATS = ("mean", "std", "min", "max")
-PEAK = ("max_m", "t_max_s", "final_m", "reached_floor")  # of a scour probe, from _peak
+PEAK = ("max_m", "t_max_s", "final_m", "reached_floor", "t_floor_s")  # of a scour probe, from _peak
 
 
 def is_sweep(folder: Path) -> bool:
@@ -132,8 +132,9 @@ def _number(x) -> bool:
 
 
 def _headline(name: str) -> bool:
-    """A result the figures and the printed table show: max scour, deepest scour, highest deposit, wave height."""
-    return name.endswith((".max_m", "bed.deepest_scour_m", "bed.highest_deposit_m", ".wave_height_m"))
+    """A result the figures and the printed table show: max scour, when a probe reached the floor,
+    deepest scour, highest deposit, wave height."""
+    return name.endswith((".max_m", ".t_floor_s", "bed.deepest_scour_m", "bed.highest_deposit_m", ".wave_height_m"))
 
 
 def _shown_status(v: dict) -> str:
@@ -289,7 +290,7 @@ def _vs_key(folder: Path, key: str, keys: list[str], groups: list[dict], names: 
             ax.errorbar(x, mean, yerr=err if np.nanmax(err, initial=0) > 0 else None, marker="o", ms=4,
                         capsize=3, lw=1.2, label=label if len(lines) > 1 else None)
         ax.set_title(name, fontsize=9)
-        ax.set_ylabel("[m]")
+        ax.set_ylabel("[s]" if name.endswith("_s") else "[m]")
         ax.grid(alpha=0.3)
         if not numeric:
             ax.set_xticks(range(len(order)), order)
@@ -417,7 +418,7 @@ def describe_sweep(r: dict) -> str:
     ensemble = f" (ensembles of {r['ensemble']})" if r["ensemble"] > 1 else ""
     scene = f" of {r['scene']}" if r["scene"] else ""
     lines = [f"{r['sweep']}: sweep{scene}, {len(r['variants'])} variants, {done} finished{ensemble}; "
-             "results in m"]
+             "results in m, times (t_floor_s: when a probe first reached the floor) in s"]
     lines += ["  " + "  ".join(c.ljust(w) for c, w in zip(row, widths)).rstrip() for row in table]
     lines += [f"figure: {f}" for f in r["figures"]]
     lines += [f"table: {r['table']}", f"summary: {r['summary']}"]
