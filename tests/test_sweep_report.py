@@ -134,7 +134,7 @@ def test_ensemble_statistics_are_numpys(ensemble):
 def test_figures_and_summary(ensemble):
     folder, r = ensemble
     names = sorted(f.rsplit("/", 1)[-1] for f in r["figures"])
-    assert names == ["sweep_bed_profiles.png", "sweep_scour_scour_x1.png", "sweep_vs_scene.dx.png"]
+    assert names == ["sweep_bed_profiles.png", "sweep_scour_scour_x1.png", "sweep_vs_scene.dx.png", "sweep_vs_wall_s.png"]
     for f in r["figures"]:
         assert not_blank(f), f
     md = (folder / "sweep_report.md").read_text()

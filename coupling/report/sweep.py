@@ -196,7 +196,8 @@ def sweep_report(folder: Path, times: list[float] | None = None, vtk: bool = Fal
     ensemble = s["ensemble"] > 1 or any(len(idx) > 1 for idx in by_values.values())
     colour = {i: g for g, idx in enumerate(by_values.values()) for i in idx}
     labels = [_label(g["values"], s["keys"]) for g in groups]
-    figures = [_vs_key(folder, key, s["keys"], groups, [n for n in names if _headline(n)]) for key in s["keys"]]
+    heads = [n for n in names if _headline(n)]
+    figures = [_vs_key(folder, key, s["keys"], groups, heads) for key in [*s["keys"], "wall_s"]]
     figures += _scour_overlays(folder, curves, colour, labels)
     figures += _bed_overlays(folder, curves, colour, labels)
     result = {"sweep": str(folder), "scene": s["scene"], "keys": s["keys"], "ensemble": s["ensemble"],
@@ -262,13 +263,19 @@ def _file_name(text: str) -> str:
 
 
 def _vs_key(folder: Path, key: str, keys: list[str], groups: list[dict], names: list[str]) -> Path | None:
-    """sweep_vs_<key>.png: one panel per headline result against the key, a line for each set of
-    the other keys' values; markers at the ensemble mean, error bars from min to max."""
-    done = [g for g in groups if g["n"]]
+    """sweep_vs_<key>.png: one panel per headline result against the key (or against the cost,
+    key "wall_s": accuracy against wall time), a line for each set of the other keys' values;
+    markers at the ensemble mean, error bars from min to max."""
+    done = [g for g in groups if g["n"] and (key in g["values"] or key in g["cost"])]
     if not done or not names:
         return None
     plt = pyplot()
-    xs = [g["values"][key] for g in done]
+
+    def value(g):
+        return g["values"][key] if key in g["values"] else g["cost"][key]
+
+    xs = [value(g) for g in done]
+    what = "the wall time of a run [s]" if key == "wall_s" else key
     if len(set(map(str, xs))) < 2:
         return None  # one value: nothing to plot against
     numeric = all(_number(x) for x in xs)
@@ -282,8 +289,8 @@ def _vs_key(folder: Path, key: str, keys: list[str], groups: list[dict], names: 
     fig, axes = plt.subplots(rows, cols, figsize=(5.5 * cols, 3.4 * rows), squeeze=False)
     for ax, name in zip(axes.flat, names):
         for label, gs in lines.items():
-            gs = sorted(gs, key=lambda g: pos(g["values"][key]))
-            x = np.array([pos(g["values"][key]) for g in gs])
+            gs = sorted(gs, key=lambda g: pos(value(g)))
+            x = np.array([pos(value(g)) for g in gs])
             r = [g["results"][name] for g in gs]
             mean = np.array([q["mean"] for q in r])
             err = np.array([[q["mean"] - q["min"] for q in r], [q["max"] - q["mean"] for q in r]])
@@ -296,12 +303,13 @@ def _vs_key(folder: Path, key: str, keys: list[str], groups: list[dict], names: 
             ax.set_xticks(range(len(order)), order)
         elif min(xs) > 0 and max(xs) >= 100 * min(xs):
             ax.set_xscale("log")
-        ax.set_xlabel(key)
+        ax.set_xlabel(what)
+        ax.ticklabel_format(axis="y", useOffset=False)
         if len(lines) > 1:
             ax.legend(fontsize=7)
     for ax in list(axes.flat)[len(names):]:
         ax.set_visible(False)
-    fig.suptitle("results against " + key + (" (ensembles: mean, bars min to max)"
+    fig.suptitle("results against " + what + (" (ensembles: mean, bars min to max)"
                                              if any(g["n"] > 1 for g in done) else ""), fontsize=10)
     fig.tight_layout()
     return save_figure(fig, folder / f"sweep_vs_{_file_name(key)}.png")
