@@ -100,7 +100,10 @@ def check(plan: Plan, out: Path, options: list[str], overwrite: bool) -> list[Jo
         flags = ["--resume"] if action == "resume" else (["--overwrite"] if state != "none" else [])
         try:
             args = parser().parse_args([*argv, *flags])
+            args.dry_run = True  # checked, the folder left as it is: the worker's run clears or resumes it
             run = prepare(args)
+            if run.total["problem"]:  # what `kolk run` refuses without --force
+                raise UsageError(f"the run {run.total['problem']} (sph_core.preflight)")
             if run.total["particles"] <= GEOMETRY_CHECK_MAX:
                 for scene in run.scenes:
                     scene_particles(scene)  # the blocks at this dx: inside the domain, clear of walls
