@@ -140,12 +140,16 @@ class Prepared:
     out: Path
     total: dict
     scenes: list  # the SPH scenes it builds, loaded and checked, not built
+    end_time: float  # [s], where the run ends
+    fingerprints: dict  # what its checkpoint.h5 names: dataset -> fingerprint (sph_core/coupling.checkpoint)
 
 
 def prepare(args) -> Prepared:
     """Everything `kolk run` checks before it allocates anything: options, the scene with its
     --set values, the estimate, the output folder (sph_core.preflight, check_out)."""
+    from coupling.checkpoint import fingerprint as cosim_fingerprint
     from coupling.cosim import check_cosim, with_run_options
+    from sph_core.checkpoint import fingerprint
     from sph_core.overrides import apply_all
     from sph_core.scene import load_scene
     from sph_core.schema import read_toml
@@ -161,7 +165,10 @@ def prepare(args) -> Prepared:
         out = args.out or Path("runs") / args.scene.stem
         if not args.dry_run:
             check_out(args, out, tuple(data.get("components", {})))
-        return Prepared(data, True, out, total, scenes)
+        sph = [n for n, t in data["components"].items() if isinstance(t, dict) and t.get("type") == "sph"]
+        prints = {"scene": cosim_fingerprint(data),
+                  **{f"components/{n}/solver/scene": fingerprint(x) for n, x in zip(sph, scenes)}}
+        return Prepared(data, True, out, total, scenes, s.time(s.steps), prints)
     if isinstance(args.dx, tuple):
         raise UsageError(f"{args.scene}: --dx = {args.dx[0]}={args.dx[1]:g}: a plain scene has one spacing; give a number")
     scene = load_scene(args.scene, args.set or ()).with_overrides(dx=args.dx, end_time=args.until, vtk=args.vtk or None)
@@ -169,7 +176,7 @@ def prepare(args) -> Prepared:
     out = args.out or Path("runs") / scene.name
     if not args.dry_run:
         check_out(args, out)
-    return Prepared(scene, False, out, total, [scene])
+    return Prepared(scene, False, out, total, [scene], scene.end_time, {"state/scene": fingerprint(scene)})
 
 
 def execute(run: Prepared, args, stop, on_progress=None) -> dict:

@@ -114,15 +114,19 @@ def _head(data: Mapping, source: str) -> tuple[Table, Table, Table, MasterSettin
 
 
 
+def _coupling_keys(coupling: Table, source: str) -> tuple:
+    """[coupling]'s name, description, record and checkpoint_every; any other key refused."""
+    out = (coupling.name("name", Path(source).stem), coupling.string("description", ""), coupling.raw("record", []),
+           coupling.number("checkpoint_every", None, positive=True))
+    coupling.done()
+    return out
+
+
 def cosim_from_dict(data: Mapping, source: str = "<scene>", base_dir: str | Path = ".") -> CoSim:
     """Check a parsed coupled scene and make its components; every failure is a one-line SceneError."""
     root, coupling, tables, settings = _head(data, source)
     names = list(tables.data)
-    name = coupling.name("name", Path(source).stem)
-    description = coupling.string("description", "")
-    record = coupling.raw("record", [])
-    every = coupling.number("checkpoint_every", None, positive=True)
-    coupling.done()
+    name, description, record, every = _coupling_keys(coupling, source)
     components = {n: build_component(n, tables.table(n), Path(base_dir)) for n in names}
     tables.done()
     connections = parse_connections(root.raw("connections", []), components, source)
@@ -168,10 +172,11 @@ def check_cosim(data: Mapping, source: str, base_dir: str | Path) -> tuple[Maste
     """Check a parsed coupled scene as far as it can be without building its SPH solvers: the
     master's settings, every component table (non-SPH components are made and dropped); return
     the settings and the SPH components' scenes (loaded at their dx, not built) for the
-    pre-flight estimate. Connections are checked when the run builds the components."""
+    pre-flight estimate. The connections' ports are checked when the run builds the components."""
     from coupling.sph_component import sph_scene
 
     root, coupling, tables, settings = _head(data, source)
+    _coupling_keys(coupling, source)
     scenes = []
     for name in tables.data:
         table = tables.table(name)
@@ -181,6 +186,10 @@ def check_cosim(data: Mapping, source: str, base_dir: str | Path) -> tuple[Maste
             table.done()
         else:
             build_component(name, table, Path(base_dir)).finalise()  # frees what an FMU unpacked
+    connections = root.raw("connections", [])
+    if not (isinstance(connections, list) and all(isinstance(c, str) for c in connections)):
+        raise root.fail("connections", connections, 'expected a list of "component.port -> component.port"')
+    root.done()
     return settings, scenes
 
 

@@ -84,6 +84,21 @@ def read_tree(path: Path) -> dict:
     return tree
 
 
+def read_names(path: Path, names) -> dict:
+    """The string datasets `names` of a checkpoint (None where one is missing or the file is
+    unreadable), without reading its particle arrays."""
+    out = dict.fromkeys(names)
+    try:
+        with h5py.File(path, "r") as f:
+            for name in names:
+                x = f.get(name)
+                if isinstance(x, h5py.Dataset) and h5py.check_string_dtype(x.dtype):
+                    out[name] = x.asstr()[()]
+    except (OSError, ValueError):
+        pass
+    return out
+
+
 def subtree(tree: dict, prefix: str) -> dict:
     """The entries of `tree` under prefix/, with the prefix taken off their names."""
     n = len(prefix) + 1

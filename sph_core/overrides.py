@@ -4,8 +4,8 @@ KEY is a dotted path into the scene's TOML: `scene.dx`, `effects.soil.max_viscos
 array of tables is entered by an element's `name` or its index (`blocks.bed.max`,
 `blocks.0.max`), an array of values by index (`blocks.bed.max.1`, the bed's top in 2D). In a
 coupled scene `COMPONENT:PATH` is a path into the SPH scene that component names
-(`fluid:scene.dx`); it goes into the component's `set` table, which the component applies
-when it loads that scene. VALUE is a TOML value (`2.5e6`, `true`, `[0.0, -1.0]`, `"jacobi"`);
+(`fluid:blocks.bed.max.1`); it goes into the component's `set` table, which the component
+applies when it loads that scene (`COMPONENT:scene.dx` is the component's own `dx` key). VALUE is a TOML value (`2.5e6`, `true`, `[0.0, -1.0]`, `"jacobi"`);
 a bare word is taken as a string. The last part of a path may be a key the file leaves out
 (a default): the scene's own check then accepts or refuses it.
 """
@@ -112,13 +112,22 @@ def apply_all(data: Mapping, assignments, source: str = "<scene>") -> dict:
             raise UsageError(f"{source}: --set {key}: component {target!r} is of type {table.get('type')!r}; "
                              "COMPONENT:PATH reaches into an SPH component's scene")
         out = copy.deepcopy(out)
-        out["components"][target].setdefault("set", {})[path] = value
+        if path == "scene.dx":  # the component's own dx key, which would override its scene's
+            out["components"][target]["dx"] = value
+        else:
+            out["components"][target].setdefault("set", {})[path] = value
     return out
 
 
 def set_table(table, key: str = "set") -> list[tuple[str, Any]]:
-    """The (path, value) pairs of an SPH component's `set` table (a sph_core.schema Table)."""
+    """The (path, value) pairs of an SPH component's `set` table (a sph_core.schema Table); its
+    sub-tables (TOML's dotted keys, effects.xsph.eps = 0.2) are paths, not values."""
     raw = table.raw(key, {})
     if not isinstance(raw, dict):
         raise table.fail(key, raw, "expected a table of dotted paths into the SPH scene and their values")
-    return list(raw.items())
+
+    def flat(prefix: str, node: dict):
+        for k, v in node.items():
+            path = f"{prefix}.{k}" if prefix else k
+            yield from flat(path, v) if isinstance(v, dict) else [(path, v)]
+    return list(flat("", raw))

@@ -40,8 +40,10 @@ def test_paths_reach_tables_arrays_of_tables_by_name_or_index_and_array_elements
 
 
 def test_component_paths_go_into_the_sph_components_set_table_and_change_its_scene():
-    data = apply_all(read_toml(UNBERTHING), [("fluid:scene.dx", 0.8), ("components.ship.thruster_power", 4e6)])
-    assert data["components"]["fluid"]["set"] == {"scene.dx": 0.8}
+    data = apply_all(read_toml(UNBERTHING), [("fluid:scene.dx", 0.8), ("fluid:blocks.bed.max.1", -0.4),
+                                              ("components.ship.thruster_power", 4e6)])
+    assert data["components"]["fluid"]["set"] == {"blocks.bed.max.1": -0.4}
+    assert data["components"]["fluid"]["dx"] == 0.8  # the component's own dx, which its scene's would lose to
     assert data["components"]["ship"]["thruster_power"] == 4e6
     with pytest.raises(UsageError, match="is of type 'ship'"):
         apply_all(data, [("ship:scene.dx", 0.8)])
@@ -63,3 +65,13 @@ def test_kolk_run_set_is_the_scene_with_that_value_and_a_resume_with_another_is_
     with pytest.raises(SystemExit, match="2"):  # argparse's usage error
         main(["run", DAMBREAK, "--set", "scene.dx", "--out", out])
     assert "expected KEY=VALUE" in capsys.readouterr().err
+
+
+def test_a_set_table_written_with_toml_dotted_keys_sets_those_paths():
+    from coupling.cosim import check_cosim
+
+    data = read_toml(UNBERTHING)
+    data["components"]["fluid"]["set"] = {"effects": {"xsph": {"eps": 0.2}}, "scene.perturb": 1e-6}
+    _, (scene,) = check_cosim(data, str(UNBERTHING), UNBERTHING.parent)
+    assert scene.effects["xsph"]["eps"] == 0.2 and scene.perturb == 1e-6
+    assert {"gravity", "viscosity", "soil"} <= set(scene.effects)  # the other effects kept

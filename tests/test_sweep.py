@@ -127,6 +127,15 @@ def test_a_sweep_started_again_skips_what_finished_and_resumes_what_stopped(tmp_
     assert outputs(out / high).keys() == before.keys()
 
 
+def test_a_folder_holding_another_run_is_refused_and_kept(tmp_path, capsys):
+    out = tmp_path / "sweep"
+    assert main(["run", DAMBREAK, "--set", "scene.dx=0.0055", *SHORT, "--out", out / "dx=0.006", "--quiet"]) == 0
+    before = outputs(out / "dx=0.006")
+    assert main(["sweep", DAMBREAK, "--set", "scene.dx=0.006,0.0055", *SHORT, "--out", out, "--check"]) == 2
+    assert "holds a run of another scene or other values" in capsys.readouterr().err
+    assert outputs(out / "dx=0.006").keys() == before.keys()
+
+
 def test_kolk_run_does_not_load_dask():
     program = ("import sys; from coupling.cli import main; "
                f"main(['run', {str(DAMBREAK)!r}, '--set', 'scene.dx=0.006', '--dry-run']); "

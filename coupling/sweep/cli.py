@@ -30,6 +30,8 @@ def register(sub) -> None:
     sw.add_argument("--scheduler", metavar="ADDRESS", help="a running Dask scheduler (e.g. tcp://host:8786, or of a "
                     "dask-jobqueue cluster) instead of a local cluster; its workers must see the scene and --out")
     sw.add_argument("--overwrite", action="store_true", help="run every variant again from its start")
+    sw.add_argument("--force", action="store_true", help="run variants whose estimate exceeds the machine's memory "
+                    "or 10 million steps (kolk run --force)")
     sw.add_argument("--check", action="store_true", help="check every variant and list them; run nothing")
     sw.add_argument("--json", action="store_true")
     sw.add_argument("--quiet", action="store_true", help="no progress lines")
@@ -39,8 +41,10 @@ def register(sub) -> None:
 def _plan(args):
     from coupling.sweep.plan import is_sweep_file, plan_from_file, plan_from_options
 
+    if args.ensemble is not None and args.ensemble < 1:
+        raise UsageError(f"--ensemble = {args.ensemble}: must be >= 1")
     if is_sweep_file(args.scene):
-        if args.set or args.zip or args.ensemble:
+        if args.set or args.zip or args.ensemble is not None:
             raise UsageError(f"{args.scene}: a sweep file names its own keys, zip and ensemble; --set, --zip and "
                              "--ensemble are for a scene")
         return plan_from_file(args.scene)
@@ -57,7 +61,7 @@ def cmd_sweep(args) -> int:
         raise UsageError("kolk sweep needs Dask distributed: pip install 'kolk[sweep]'") from None
     plan = _plan(args)
     out = args.out or Path("runs") / f"sweep-{plan.scene.stem}"
-    options = ["--until", repr(args.until)] if args.until is not None else []
+    options = (["--until", repr(args.until)] if args.until is not None else []) + (["--force"] if args.force else [])
     jobs = check(plan, out, options, args.overwrite)
     if args.check:
         return print_result(args, {"variants": [{"name": j.variant.name, "action": j.action, "command": j.command,

@@ -53,9 +53,11 @@ def toml_value(v: Any) -> str:
     if isinstance(v, int):
         return str(v)
     if isinstance(v, str):
-        return json.dumps(v)
+        return json.dumps(v, ensure_ascii=False).replace("\x7f", "\\u007f")
     if isinstance(v, list):
         return "[" + ", ".join(toml_value(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return "{" + ", ".join(f"{json.dumps(k, ensure_ascii=False)} = {toml_value(x)}" for k, x in v.items()) + "}"
     raise UsageError(f"--set: {v!r}: a {type(v).__name__} is not a value a scene holds")
 
 
@@ -84,7 +86,14 @@ def variant_names(values: list[dict]) -> list[str]:
     return [f"v{k:04d}" for k in range(len(values))]
 
 
-def _combine(keys: list[str], lists: list[list], zipped: bool, source: str) -> list[dict]:
+def _combine(keys: list[str], lists: list[list], zipped: bool, source: str, ensemble: int = 1) -> list[dict]:
+    for key, values in zip(keys, lists):
+        texts = [toml_value(v) for v in values]
+        if len(set(texts)) < len(texts):
+            raise UsageError(f"{source}: --set {key}: a value given twice ({', '.join(texts)}): the variants would be one")
+    count = (min(map(len, lists), default=1) if zipped else math.prod(map(len, lists))) * ensemble
+    if count > MAX_VARIANTS:
+        raise UsageError(f"{source}: {count:,} runs: at most {MAX_VARIANTS:,}")
     if zipped:
         sizes = {k: len(v) for k, v in zip(keys, lists)}
         if len(set(sizes.values())) > 1:
@@ -93,8 +102,6 @@ def _combine(keys: list[str], lists: list[list], zipped: bool, source: str) -> l
         rows = list(zip(*lists))
     else:
         rows = list(itertools.product(*lists))
-    if len(rows) > MAX_VARIANTS:
-        raise UsageError(f"{source}: {len(rows):,} variants: at most {MAX_VARIANTS:,}")
     return [dict(zip(keys, row)) for row in rows]
 
 
@@ -102,7 +109,9 @@ def _with_ensemble(values: list[dict], names: list[str], ensemble: int, sph: lis
     """Each variant `ensemble` times; member k > 0 perturbed by PERTURB dx with seed k, in the
     plain scene (sph empty) or in each SPH component of a coupled one."""
     out = []
-    targets = [f"{c}:" for c in sph] or [""]
+    if sph is None and ensemble > 1:
+        raise UsageError("--ensemble: the coupled scene has no SPH component whose particles an ensemble would perturb")
+    targets = [f"{c}:" for c in sph] if sph else [""]
     for v, name in zip(values, names):
         for k in range(ensemble):
             extra = [] if k == 0 else [(f"{t}scene.{key}", value) for t in targets
@@ -111,11 +120,13 @@ def _with_ensemble(values: list[dict], names: list[str], ensemble: int, sph: lis
     return out
 
 
-def sph_components(scene: Path) -> list[str]:
-    """The SPH components of a coupled scene, none for a plain one."""
+def sph_components(scene: Path) -> list[str] | None:
+    """The SPH components of a coupled scene (None where it has none), [] for a plain scene."""
     data = read_toml(scene)
-    tables = data.get("components", {}) if "coupling" in data else {}
-    return [n for n, t in tables.items() if isinstance(t, dict) and t.get("type") == "sph"]
+    if "coupling" not in data:
+        return []
+    tables = data.get("components", {})
+    return [n for n, t in tables.items() if isinstance(t, dict) and t.get("type") == "sph"] or None
 
 
 def plan_from_options(scene: Path, sets: list[str], zipped: bool, ensemble: int) -> Plan:
@@ -128,10 +139,13 @@ def plan_from_options(scene: Path, sets: list[str], zipped: bool, ensemble: int)
         if key in keys:
             raise UsageError(f"--set {key}: given twice; list all its values in one --set {key}=V1,V2")
         keys.append(key)
-        lists.append([parse_value(v) for v in split_values(values)])
+        texts = split_values(values)
+        if not all(texts):
+            raise UsageError(f"--set {key}={values}: an empty value; separate the values by single commas")
+        lists.append([parse_value(v) for v in texts])
     if not keys and ensemble == 1:
         raise UsageError("kolk sweep: nothing to sweep: give --set KEY=V1,V2,... or --ensemble N")
-    values = _combine(keys, lists, zipped, "kolk sweep")
+    values = _combine(keys, lists, zipped, "kolk sweep", ensemble)
     variants = _with_ensemble(values, variant_names(values), ensemble, sph_components(scene))
     return Plan(scene, keys, variants, zipped, ensemble)
 
@@ -166,8 +180,10 @@ def plan_from_file(path: Path) -> Plan:
             if not isinstance(v, list) or not v:
                 raise sets.fail(k, v, "expected a list of the key's values, e.g. [1.0e6, 2.5e6]")
         sets.done()
-        values = _combine(keys, lists, zipped, str(path))
+        values = _combine(keys, lists, zipped, str(path), ensemble)
     else:
+        if zipped:
+            raise t.fail("zip", zipped, "pairs the values of [sweep.set]; [[sweep.variants]] lists each variant already")
         values = []
         for v in listed:
             s = v.raw("set")
@@ -176,6 +192,7 @@ def plan_from_file(path: Path) -> Plan:
             v.done()
             values.append(dict(s))
         keys = list(dict.fromkeys(k for v in values for k in v))
+        values = [{k: v[k] for k in keys if k in v} for v in values]
         for k, v in enumerate(values):
             if list(v) != keys:
                 raise SceneError(f"{path}: sweep.variants[{k}].set: every variant must set the same keys ({', '.join(keys)})")

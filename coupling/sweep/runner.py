@@ -13,13 +13,14 @@ import signal
 import sys
 import time
 import uuid
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
 from coupling.sweep.plan import Plan, Variant
 from coupling.sweep.worker import TOPIC, run_variant
 from sph_core.atomic import atomic_write_json
-from sph_core.checkpoint import CHECKPOINT
+from sph_core.checkpoint import CHECKPOINT, read_names
 from sph_core.interrupt import SIGNALS, StopRequest
 from sph_core.schema import SceneError, UsageError
 
@@ -34,7 +35,6 @@ class Job:
     variant: Variant
     argv: list[str]  # of kolk run, as the worker runs it
     command: list[str]  # the same as one plain `kolk` command line, for sweep.json
-    fingerprint: str
     estimate: dict  # sph_core.preflight's totals
     action: str  # "run", "resume" or "skip"
     status: str = "pending"
@@ -45,90 +45,79 @@ def machine_cores() -> int:
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
 
 
-def _fingerprint(run) -> str:
-    if run.coupled:
-        from coupling.checkpoint import fingerprint
-
-        return fingerprint(run.scene)
-    from sph_core.checkpoint import fingerprint
-
-    return fingerprint(run.scene)
-
-
-def _earlier(out: Path) -> dict:
-    """The variants of the sweep.json an earlier run of the sweep left, by name."""
-    path = out / SWEEP_FILE
-    if not path.is_file():
-        return {}
-    try:
-        data = json.loads(path.read_text())
-        return {v["name"]: v for v in data["variants"]}
-    except (ValueError, KeyError, TypeError) as e:
-        raise SceneError(f"{path}: not a sweep record kolk can read ({e}); give another --out") from None
-
-
 def _state(folder: Path) -> tuple[str, float]:
-    """("none" | "checkpoint" | "files", the end time it reached) of a variant's folder."""
-    run_json = folder / "run.json"
+    """("none" | "checkpoint" | "files", the end time a finished run there reached, else -inf)."""
     reached = -math.inf
-    if run_json.is_file():
-        try:
-            summary = json.loads(run_json.read_text())
-            reached = float(summary.get("sim_time", -math.inf)) if summary.get("status") == "finished" else reached
-        except (ValueError, TypeError, AttributeError):
-            pass
+    try:
+        summary = json.loads((folder / "run.json").read_text())
+        if summary.get("status") == "finished":
+            reached = float(summary.get("sim_time", -math.inf))
+    except (OSError, ValueError, TypeError, AttributeError):
+        pass
     if (folder / CHECKPOINT).is_file():
         return "checkpoint", reached
     return ("files" if any((folder / n).exists() for n in ("run.json", "timeseries.h5")) else "none"), reached
 
 
+def _action(folder: Path, run, overwrite: bool) -> str:
+    """What a variant's folder asks for: "run" (afresh), "resume" or "skip" (finished), judged by
+    its checkpoint's fingerprints (the scene and values it was written for) and run.json."""
+    state, reached = _state(folder)
+    if state == "none" or overwrite:
+        return "run"
+    end = run.end_time
+    if state == "checkpoint":
+        stored = read_names(folder / CHECKPOINT, run.fingerprints)
+        if stored != run.fingerprints:
+            raise UsageError(f"{folder}: holds a run of another scene or other values (its checkpoint's fingerprint "
+                             "differs); --overwrite runs the variant again there, or give another --out")
+    elif reached == -math.inf:
+        return "run"  # a run that failed or stopped without a checkpoint: nothing to go on from
+    if reached > end + SAME_END * max(1.0, abs(end)):
+        raise UsageError(f"{folder}: holds a run to t = {reached:g} s, past this sweep's end {end:g} s; "
+                         "--overwrite runs it again to the end asked for")
+    if reached >= end - SAME_END * max(1.0, abs(end)):
+        return "skip"
+    return "resume" if state == "checkpoint" else "run"
+
+
 def check(plan: Plan, out: Path, options: list[str], overwrite: bool) -> list[Job]:
     """Every variant checked as `kolk run` checks it (sph_core.preflight included), and its
     particles built where they are few, before any starts; a problem is a one-line error naming
-    the variant."""
+    the variant. Nothing in the variant folders is touched."""
     from coupling.cli import parser
     from coupling.cli_run import prepare
     from sph_core.particles import scene_particles
 
-    earlier = _earlier(out)
     jobs = []
     for v in plan.variants:
-        folder = out / v.name
-        argv = v.argv(plan.scene, folder, options)
-        state, reached = _state(folder)
-        action = "run" if overwrite or state == "none" else ("resume" if state == "checkpoint" else "run")
-        flags = ["--resume"] if action == "resume" else (["--overwrite"] if state != "none" else [])
+        folder = out.absolute() / v.name
         try:
-            args = parser().parse_args([*argv, *flags])
+            argv = v.argv(plan.scene.absolute(), folder, options)
+            args = parser().parse_args(argv)
             args.dry_run = True  # checked, the folder left as it is: the worker's run clears or resumes it
             run = prepare(args)
-            if run.total["problem"]:  # what `kolk run` refuses without --force
-                raise UsageError(f"the run {run.total['problem']} (sph_core.preflight)")
+            if run.total["problem"] and not args.force:  # what `kolk run` refuses without --force
+                raise UsageError(f"the run {run.total['problem']} (sph_core.preflight); --force runs it all the same")
             if run.total["particles"] <= GEOMETRY_CHECK_MAX:
                 for scene in run.scenes:
                     scene_particles(scene)  # the blocks at this dx: inside the domain, clear of walls
+            action = _action(folder, run, overwrite)
         except SystemExit:
-            raise UsageError(f"variant {v.name}: kolk run {shlex.join(argv)}: not a valid command line") from None
+            raise UsageError(f"variant {v.name}: not a valid `kolk run` command line (see above)") from None
         except SceneError as e:
             raise type(e)(f"variant {v.name}: {' '.join(str(e).split())}") from None
-        fp = _fingerprint(run)
-        before = earlier.get(v.name, {})
-        if action == "resume" and before.get("fingerprint", fp) != fp:
-            raise UsageError(f"{folder}: holds a run of this variant as the scene was before (the scene or its "
-                             "values changed since); --overwrite runs it again")
-        if action == "resume" and reached >= run.total["end_time"] * (1 - SAME_END):
-            action = "skip"
-        command = ["kolk", *(a for a in argv if a != "--quiet")]
-        job = Job(v, [*argv, *flags], command, fp, run.total, action)
+        flags = {"resume": ["--resume"], "run": ["--overwrite"] if _state(folder)[0] != "none" else [], "skip": []}
+        job = Job(v, [*argv, *flags[action]], ["kolk", *argv], run.total, action)
         if action == "skip":
-            job.status, job.wall_s = "finished", before.get("wall_s")
+            job.status = "finished"
         jobs.append(job)
     return jobs
 
 
 def _record(out: Path, plan: Plan, jobs: list[Job], info: dict) -> None:
     variants = [{"name": j.variant.name, "folder": j.variant.name, "values": j.variant.values,
-                 "member": j.variant.member, "command": j.command, "fingerprint": j.fingerprint,
+                 "member": j.variant.member, "command": j.command,
                  "particles": j.estimate["particles"], "status": j.status, "wall_s": j.wall_s} for j in jobs]
     atomic_write_json(out / SWEEP_FILE, {"kind": "kolk-sweep", "version": VERSION, "scene": str(plan.scene),
                                          "source": plan.source, "keys": plan.keys, "zip": plan.zip,
@@ -162,7 +151,6 @@ class Progress:
 
     def __init__(self, quiet: bool) -> None:
         self.quiet = quiet
-        self.running: set[str] = set()
         self.first: dict[str, tuple[float, float]] = {}
 
     def say(self, text: str) -> None:
@@ -173,7 +161,6 @@ class Progress:
         _, m = event
         name = m.get("variant")
         if m.get("state") == "running":
-            self.running.add(name)
             self.say(f"{name}: running")
         elif m.get("state") == "progress":
             t0, w0 = self.first.setdefault(name, (m["t"], m["wall_s"]))
@@ -190,12 +177,21 @@ def _client(workers: int, threads: int, scheduler: str | None):
 
     dask.config.set({"distributed.scheduler.allowed-failures": 0})  # a crashed variant is not run again
     if scheduler is not None:
-        return Client(scheduler), None
-    env = {"NUMBA_NUM_THREADS": str(threads), "OMP_NUM_THREADS": str(threads)}
+        client = Client(scheduler)
+        several = {w: n for w, n in client.nthreads().items() if n != 1}
+        if several:
+            client.close()
+            raise UsageError(f"--scheduler {scheduler}: workers running {sorted(set(several.values()))} tasks at once "
+                             "(start them with --nthreads 1: each variant takes its numba threads, "
+                             "--threads-per-worker)")
+        return client, None
+    env = {"NUMBA_NUM_THREADS": str(threads), "OMP_NUM_THREADS": str(threads)}  # before the worker imports numba
+    dask.config.set({"distributed.nanny.pre-spawn-environ": {**dask.config.get("distributed.nanny.pre-spawn-environ"),
+                                                            **env}})
     previous = {s: signal.signal(s, signal.SIG_IGN) for s in SIGNALS}  # inherited by the workers: a Ctrl-C
     try:  # reaches the whole process group, and the sweep, not the workers, decides how they stop
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, memory_limit=0,
-                               dashboard_address=":0", silence_logs=logging.ERROR, env=env)
+                               dashboard_address=":0", silence_logs=logging.ERROR)
     finally:
         for s, handler in previous.items():
             signal.signal(s, handler)
@@ -209,6 +205,24 @@ def run_sweep(plan: Plan, out: Path, jobs: list[Job], *, workers: int | None = N
     for j in jobs:
         j.argv = [*j.argv, "--quiet", "--threads", str(threads)]
     out.mkdir(parents=True, exist_ok=True)
+    with _lock(out):
+        return _sweep(plan, out, jobs, workers, threads, scheduler, quiet)
+
+
+@contextmanager
+def _lock(out: Path):
+    """One sweep at a time in a folder (an advisory lock on DIR/.sweep.lock)."""
+    import fcntl
+
+    with open(out / ".sweep.lock", "w") as f:
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            raise UsageError(f"{out}: another kolk sweep is running there") from None
+        yield
+
+
+def _sweep(plan, out, jobs, workers, threads, scheduler, quiet) -> dict:
     todo = [j for j in jobs if j.action != "skip"]
     progress = Progress(quiet)
     info = {"workers": workers, "threads_per_worker": threads, "scheduler": scheduler}
@@ -228,15 +242,17 @@ def _run_jobs(plan, out, todo, jobs, info, progress, workers, threads, scheduler
     from distributed import Event
 
     client, cluster = _client(workers, threads, scheduler)
-    stop_name = f"kolk-sweep-stop-{uuid.uuid4().hex}"
+    token = uuid.uuid4().hex
+    stop_name, topic = f"kolk-sweep-stop-{token}", f"{TOPIC}-{token}"
     try:
         info["dashboard"] = client.dashboard_link
-        progress.say(f"{len(todo)} variants on {workers or len(client.scheduler_info()['workers'])} workers x "
-                     f"{threads} threads; Dask dashboard: {client.dashboard_link}")
-        client.subscribe_topic(TOPIC, progress)
+        info["workers"] = workers or len(client.scheduler_info()["workers"])
+        progress.say(f"{len(todo)} variants on {info['workers']} workers x {threads} threads; "
+                     f"Dask dashboard: {client.dashboard_link}")
+        client.subscribe_topic(topic, progress)
         order = sorted(todo, key=lambda j: -j.estimate["particles"] * max(j.estimate["steps"], 1))
-        futures = {client.submit(run_variant, j.variant.name, j.argv, stop_name, key=f"kolk-{j.variant.name}-{k}-"
-                                 f"{stop_name[-8:]}", pure=False, priority=len(order) - k): j
+        futures = {client.submit(run_variant, j.variant.name, j.argv, stop_name, topic, key=f"kolk-{j.variant.name}-"
+                                 f"{k}-{token[:8]}", pure=False, priority=len(order) - k): j
                    for k, j in enumerate(order)}
         for j in todo:
             j.status = "pending"
@@ -246,13 +262,9 @@ def _run_jobs(plan, out, todo, jobs, info, progress, workers, threads, scheduler
                 for f in [f for f in left if f.done()]:
                     _finish(f, left.pop(f))
                     _record(out, plan, jobs, info)
-                if stop() and not Event(stop_name, client=client).is_set():
-                    Event(stop_name, client=client).set()
+                if stop() and not Event(stop_name, client=client).is_set():  # each run checkpoints and stops;
+                    Event(stop_name, client=client).set()  # those not started return at once, pending
                     progress.say("stopping: running variants write a checkpoint; the rest stay pending")
-                    waiting = [f for f, j in left.items() if j.variant.name not in progress.running]
-                    client.cancel(waiting)
-                    for f in waiting:
-                        left.pop(f)
                 time.sleep(0.2)
             if stop():
                 info["interrupted"] = stop.signum

@@ -34,23 +34,26 @@ class SweepStop:
         return self.signum is not None
 
 
-def _emit(message: dict) -> None:
-    try:
-        from distributed import get_worker
-
-        get_worker().log_event(TOPIC, message)
-    except ValueError:  # not on a worker (a test calling run_variant directly)
-        pass
-
-
-def run_variant(name: str, argv: list[str], stop_event: str | None = None) -> dict:
+def run_variant(name: str, argv: list[str], stop_event: str | None = None, topic: str = TOPIC) -> dict:
     """Run one variant; return {"status", "wall_s", "summary"} (summary: its run.json, or None).
-    Every error ends as a status line, as `kolk run` would print it."""
+    Every error ends as a status line, as `kolk run` would print it; a variant that starts after
+    the sweep was asked to stop returns at once, "pending"."""
     from coupling.cli import error_line, parser
     from coupling.cli_run import execute, prepare
     from sph_core.interrupt import Interrupted
 
+    def _emit(message: dict) -> None:
+        try:
+            from distributed import get_worker
+
+            get_worker().log_event(topic, message)
+        except ValueError:  # not on a worker (a test calling run_variant directly)
+            pass
+
     t0 = time.perf_counter()
+    stop = SweepStop(stop_event) if stop_event else None
+    if stop is not None and stop():
+        return {"status": "pending", "wall_s": None, "summary": None}
     args = parser().parse_args(argv)
     _emit({"variant": name, "state": "running"})
     last = [0.0]
@@ -62,7 +65,7 @@ def run_variant(name: str, argv: list[str], stop_event: str | None = None) -> di
             _emit({"variant": name, "state": "progress", "t": t, "end": end, "wall_s": now - t0})
 
     try:
-        summary = execute(prepare(args), args, SweepStop(stop_event) if stop_event else None, progress)
+        summary = execute(prepare(args), args, stop, progress)
         status = summary["status"]
     except Interrupted as e:
         summary, status = None, str(e)
