@@ -304,6 +304,9 @@ def _vs_key(folder: Path, key: str, keys: list[str], groups: list[dict], names: 
         elif min(xs) > 0 and max(xs) >= 100 * min(xs):
             ax.set_xscale("log")
         ax.set_xlabel(what)
+        lo, hi = ax.get_ylim()  # at least 2 % of the values' size: a spread at round-off level stays flat
+        half = max(hi - lo, 0.02 * max(abs(lo), abs(hi))) / 2
+        ax.set_ylim((lo + hi) / 2 - half, (lo + hi) / 2 + half)
         ax.ticklabel_format(axis="y", useOffset=False)
         if len(lines) > 1:
             ax.legend(fontsize=7)
