@@ -94,17 +94,23 @@ def test_no_particles_near_the_line_gives_nan():
     assert np.isnan(level(pos, np.array([[3.0]]), 2)[0])
 
 
+def write_sand_snapshots(folder, positions, rho: float, times, attrs: dict | None = None, speed: float = 0.0) -> None:
+    """2D snapshots of sand particles (velocity speed x position), one per position array."""
+    for k, (pos, t) in enumerate(zip(positions, times)):
+        n = len(pos)
+        write_h5(folder / "snapshots" / f"snap_{k:05d}.h5",
+                 {"position": pos, "mass": np.full(n, rho * DX ** 2), "density": np.full(n, rho),
+                  "material": np.zeros(n, np.int32), "wall_group": np.full(n, -1), "velocity": speed * pos,
+                  "phase": np.full(n, 2, np.int8)},
+                 {"time": float(t), "dim": 2, "dx": DX, "materials": '["sand"]', "soil_materials": '["sand"]',
+                  **(attrs or {})})
+
+
 def test_bed_series_from_snapshots_gives_the_scour(tmp_path):
     """Two synthetic snapshots, a flat bed then a pit: bed.h5 and the CSVs hold the pit's depth."""
     flat = lattice(2, [2.0], lambda x: np.full(len(x), 0.6))
     pit = lattice(2, [2.0], lambda x: np.where(np.abs(x[:, 0] - 1.0) < 0.4, 0.45, 0.6))
-    for k, pos in enumerate([flat, pit]):
-        n = len(pos)
-        write_h5(tmp_path / "snapshots" / f"snap_{k:05d}.h5",
-                 {"position": pos, "mass": np.full(n, 1540 * DX ** 2), "density": np.full(n, 1540.0),
-                  "material": np.zeros(n, np.int32), "wall_group": np.full(n, -1), "velocity": 0 * pos,
-                  "phase": np.full(n, 2, np.int8)},
-                 {"time": float(k), "dim": 2, "dx": DX, "materials": '["sand"]', "soil_materials": '["sand"]'})
+    write_sand_snapshots(tmp_path, [flat, pit], 1540.0, times=[0.0, 1.0])
     b = bed_series(tmp_path)
     x = b.axes[0]
     assert b.scour[0] == pytest.approx(0.0, abs=1e-12)

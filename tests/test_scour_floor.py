@@ -14,7 +14,7 @@ from sph_core.monitors import Monitors
 from sph_core.output import write_h5
 from sph_core.scene import scene_from_dict
 from sph_core.solver import Solver
-from tests.test_levels import DX, lattice
+from tests.test_levels import DX, lattice, write_sand_snapshots
 
 
 def test_scour_down_to_the_floor_reads_the_depth_to_the_floor():
@@ -52,15 +52,8 @@ def write_run(folder, series: dict, probes: dict, gap: bool = False):
     keep = (lambda x: np.abs(x[:, 0] - 1.7) >= 0.2) if gap else (lambda x: np.ones(len(x), bool))
     flat = lattice(2, [2.0], lambda x: np.where(keep(x), 0.6, 0.0))
     hole = lattice(2, [2.0], lambda x: np.where((np.abs(x[:, 0] - 1.0) < 0.3) | ~keep(x), 0.0, 0.6))
-    for k, pos in enumerate([flat, hole]):
-        n = len(pos)
-        write_h5(folder / "snapshots" / f"snap_{k:05d}.h5",
-                 {"position": pos, "mass": np.full(n, 1600 * DX ** 2), "density": np.full(n, 1600.0),
-                  "material": np.zeros(n, np.int32), "wall_group": np.full(n, -1), "velocity": 0.1 * pos,
-                  "phase": np.full(n, 2, np.int8)},
-                 {"time": 2.0 * k, "dim": 2, "dx": DX, "materials": '["sand"]', "soil_materials": '["sand"]',
-                  "probes": json.dumps({name: {"kind": "scour", "material": "sand", "point": [x]}
-                                        for name, x in probes.items()})})
+    write_sand_snapshots(folder, [flat, hole], 1600.0, times=[0.0, 2.0], attrs={
+        "probes": json.dumps({name: {"kind": "scour", "material": "sand", "point": [x]} for name, x in probes.items()})}, speed=0.1)
     write_h5(folder / "timeseries.h5", {"time": np.array([0.0, 1.0, 2.0]),
                                         **{k: np.array(v) for k, v in series.items()}}, {})
 
