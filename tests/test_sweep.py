@@ -2,6 +2,7 @@
 one, a failing variant is reported while the others finish, a sweep started again skips what
 finished and resumes what stopped, bad keys and values are refused before anything runs."""
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -87,8 +88,10 @@ def test_variants_equal_the_runs_one_by_one_and_a_failing_one_does_not_stop_the_
     out = tmp_path / "sweep"
     out.mkdir()
     (out / "dx=0.005").write_text("a file where the variant's folder goes: its run fails")
+    threads = {k: os.environ.get(k) for k in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS")}
     code = main(["sweep", DAMBREAK, "--set", "scene.dx=0.006,0.0055,0.005", *SHORT, *TWO, "--out", out, "--json"])
     assert code == 1  # a variant failed
+    assert {k: os.environ.get(k) for k in threads} == threads  # the workers' thread settings stay theirs
     summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert summary["workers"] == 2 and summary["threads_per_worker"] == 1
     got = statuses(out)

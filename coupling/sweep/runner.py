@@ -175,7 +175,6 @@ def _client(workers: int, threads: int, scheduler: str | None):
     import dask
     from distributed import Client, LocalCluster
 
-    dask.config.set({"distributed.scheduler.allowed-failures": 0})  # a crashed variant is not run again
     if scheduler is not None:
         client = Client(scheduler)
         several = {w: n for w, n in client.nthreads().items() if n != 1}
@@ -185,15 +184,21 @@ def _client(workers: int, threads: int, scheduler: str | None):
                              "(start them with --nthreads 1: each variant takes its numba threads, "
                              "--threads-per-worker)")
         return client, None
-    env = {"NUMBA_NUM_THREADS": str(threads), "OMP_NUM_THREADS": str(threads)}  # before the worker imports numba
-    dask.config.set({"distributed.nanny.pre-spawn-environ": {**dask.config.get("distributed.nanny.pre-spawn-environ"),
-                                                            **env}})
-    previous = {s: signal.signal(s, signal.SIG_IGN) for s in SIGNALS}  # inherited by the workers: a Ctrl-C
-    try:  # reaches the whole process group, and the sweep, not the workers, decides how they stop
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, memory_limit=0,
-                               dashboard_address=":0", silence_logs=logging.ERROR)
+    env = {"NUMBA_NUM_THREADS": str(threads), "OMP_NUM_THREADS": str(threads)}  # before a worker imports numba
+    saved = {k: os.environ.get(k) for k in env}
+    signals = {s: signal.signal(s, signal.SIG_IGN) for s in SIGNALS}  # inherited by the workers: a Ctrl-C
+    os.environ.update(env)  # reaches the whole process group, and the sweep, not the workers, decides how they stop
+    try:  # the workers inherit the environment and the ignored signals; this process gets its own back
+        with dask.config.set({"distributed.scheduler.allowed-failures": 0}):  # a crashed variant is not run again
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, memory_limit=0,
+                                   dashboard_address=":0", silence_logs=logging.ERROR)
     finally:
-        for s, handler in previous.items():
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+        for s, handler in signals.items():
             signal.signal(s, handler)
     return Client(cluster), cluster
 
