@@ -1,7 +1,6 @@
 """The `kolk sweep` subcommand."""
 from __future__ import annotations
 
-import argparse
 import shlex
 import signal
 import sys

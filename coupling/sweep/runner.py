@@ -8,7 +8,6 @@ import json
 import logging
 import math
 import os
-import shlex
 import signal
 import sys
 import time
