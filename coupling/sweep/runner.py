@@ -58,6 +58,14 @@ def _state(folder: Path) -> tuple[str, float]:
     return ("files" if any((folder / n).exists() for n in ("run.json", "timeseries.h5")) else "none"), reached
 
 
+def _wall(folder: Path) -> float | None:
+    """The wall time run.json records for the run in folder, if any."""
+    try:
+        return float(json.loads((folder / "run.json").read_text())["wall_s"])
+    except (OSError, ValueError, TypeError, KeyError):
+        return None
+
+
 def _action(folder: Path, run, overwrite: bool) -> str:
     """What a variant's folder asks for: "run" (afresh), "resume" or "skip" (finished), judged by
     its checkpoint's fingerprints (the scene and values it was written for) and run.json."""
@@ -109,7 +117,7 @@ def check(plan: Plan, out: Path, options: list[str], overwrite: bool) -> list[Jo
         flags = {"resume": ["--resume"], "run": ["--overwrite"] if _state(folder)[0] != "none" else [], "skip": []}
         job = Job(v, [*argv, *flags[action]], ["kolk", *argv], run.total, action)
         if action == "skip":
-            job.status = "finished"
+            job.status, job.wall_s = "finished", _wall(folder)
         jobs.append(job)
     return jobs
 
