@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Mapping
 
 from coupling.master import MasterState, SignalRecord
-from sph_core.checkpoint import CHECKPOINT, read_tree, subtree, write_tree
+from sph_core.checkpoint import read_tree, subtree, write_tree
 from sph_core.schema import SceneError
 
 KIND = "coupled"

@@ -70,17 +70,21 @@ def set_threads(args) -> None:
     numba.set_num_threads(args.threads)
 
 
-def check_out(args, out: Path, components: tuple = ()) -> None:
+def check_out(args, out: Path) -> None:
     """Refuse an --out that holds a run unless --resume goes on with it or --overwrite replaces
-    it (its run outputs, and those of the coupled run's `components` folders, are removed first)."""
+    it (clear_out, once the run's components are built)."""
     if args.resume and args.overwrite:
         raise UsageError(f"{out}: --resume and --overwrite: go on with the run there, or replace it, not both")
     held = [name for name in RUN_FILES if (out / name).exists()]
-    if not held or args.resume or args.dry_run:
-        return
-    if not args.overwrite:
+    if held and not (args.resume or args.overwrite):
         raise UsageError(f"{out}: holds a run ({', '.join(held)}): --resume goes on with it, --overwrite "
                          "replaces it, or give another --out")
+
+
+def clear_out(args, out: Path, components: tuple = ()) -> None:
+    """With --overwrite: the run outputs in out, and in the coupled run's `components` folders."""
+    if not args.overwrite:
+        return
     plain = [n for n in components if isinstance(n, str) and n and "/" not in n and "." not in n]
     for folder in [out, *(out / name for name in plain)]:
         for name in RUN_OUTPUTS:
@@ -146,7 +150,8 @@ class Prepared:
 
 def prepare(args) -> Prepared:
     """Everything `kolk run` checks before it allocates anything: options, the scene with its
-    --set values, the estimate, the output folder (sph_core.preflight, check_out)."""
+    --set values, the estimate, the output folder (sph_core.preflight, check_out); nothing is
+    written or removed."""
     from coupling.checkpoint import fingerprint as cosim_fingerprint
     from coupling.cosim import check_cosim, with_run_options
     from sph_core.checkpoint import fingerprint
@@ -164,7 +169,7 @@ def prepare(args) -> Prepared:
         total = preflight(args, scenes, s.time(s.steps) - s.start_time, s.steps)
         out = args.out or Path("runs") / args.scene.stem
         if not args.dry_run:
-            check_out(args, out, tuple(data.get("components", {})))
+            check_out(args, out)
         sph = [n for n, t in data["components"].items() if isinstance(t, dict) and t.get("type") == "sph"]
         prints = {"scene": cosim_fingerprint(data),
                   **{f"components/{n}/solver/scene": fingerprint(x) for n, x in zip(sph, scenes)}}
@@ -180,17 +185,22 @@ def prepare(args) -> Prepared:
 
 
 def execute(run: Prepared, args, stop, on_progress=None) -> dict:
-    """Run what prepare() checked; return run.json's summary."""
+    """Run what prepare() checked, an --overwrite'n run's outputs removed once its components
+    are built (a scene that fails to build leaves them); return run.json's summary."""
     if run.coupled:
         from coupling.cosim import cosim_from_dict, run_cosim
 
         cosim = cosim_from_dict(run.scene, str(args.scene), args.scene.parent)
+        clear_out(args, run.out, tuple(cosim.components))
         run_cosim(cosim, out=run.out, progress=not args.quiet, max_steps=args.steps, resume=args.resume,
                   checkpoint_every=args.checkpoint_every, stop=stop, on_progress=on_progress)
         return json.loads((Path(run.out) / "run.json").read_text())  # written by run_cosim
     from sph_core.run import run_scene
+    from sph_core.solver import Solver
 
-    return run_scene(run.scene, run.out, max_steps=args.steps, progress=not args.quiet, resume=args.resume,
+    solver = Solver(run.scene)
+    clear_out(args, run.out)
+    return run_scene(run.scene, run.out, solver=solver, max_steps=args.steps, progress=not args.quiet, resume=args.resume,
                      checkpoint_every=args.checkpoint_every, stop=stop, on_progress=on_progress)
 
 

@@ -144,6 +144,8 @@ def with_run_options(data: Mapping, source: str, until: float | None = None, dx=
     sph = [name for name, table in data["components"].items() if isinstance(table, Mapping) and table.get("type") == "sph"]
     if until is not None:
         H, start = data["coupling"].get("macro_step"), data["coupling"].get("start_time", DEFAULT_START_TIME)
+        if isinstance(start, (int, float)) and not until > start:
+            raise UsageError(f"{source}: --until = {until:g}: must exceed start_time = {start:g} s")
         if (isinstance(H, (int, float)) and isinstance(start, (int, float)) and H >= MACRO_STEP_MIN
                 and until > start and not _whole_steps(H, start, until)):
             raise UsageError(f"{source}: --until = {until:g}: must be start_time = {start:g} s plus a whole "
@@ -151,6 +153,8 @@ def with_run_options(data: Mapping, source: str, until: float | None = None, dx=
         data["coupling"]["end_time"] = until
     if dx is not None:
         name, value = dx if isinstance(dx, tuple) else (None, dx)
+        if not value > 0:
+            raise UsageError(f"{source}: --dx = {value!r}: must be > 0")
         if not sph:
             raise UsageError(f"{source}: --dx: the scene has no SPH component (components: {', '.join(data['components'])})")
         if name is None and len(sph) > 1:

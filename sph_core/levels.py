@@ -155,6 +155,15 @@ def floor_level(pos, select, dim: int, dx: float) -> float:
     return bottom - 0.5 * dx if math.isfinite(bottom) else math.nan
 
 
+def at_floor(level, level0, floor: float) -> np.ndarray:
+    """Where a bed level is the floor's: a bed stood there at the start (level0 finite) and now
+    there is none (eroded down to the floor: nan) or it reads below the floor's top (the kernel
+    sum over a last sparse layer of grains; the fixed floor is the lowest a bed can be)."""
+    level, level0 = np.asarray(level, dtype=np.float64), np.asarray(level0, dtype=np.float64)
+    with np.errstate(invalid="ignore"):
+        return np.isfinite(level0) & (np.isnan(level) | (level < floor))
+
+
 def level_points(pos, vol, select, points, dim: int, h: float, sigma: float, dz: float,
                  on_floor: bool = False) -> np.ndarray:
     """levels() for particle arrays of a dim-D run (pos: (n, >= dim); columns past dim are not

@@ -13,7 +13,7 @@ import numpy as np
 from numba import njit
 
 from sph_core.kernel import w
-from sph_core.levels import floor_level, level_points
+from sph_core.levels import at_floor, floor_level, level_points
 
 
 @njit(cache=True)
@@ -110,14 +110,11 @@ class Monitors:
                                   LEVEL_STEP * s.scene.dx, on_floor=kind != "surface")[0])
 
     def _level(self, spec) -> float:
-        """_column(), but for a bed or scour monitor whose point had a bed at the start: the
-        floor's top at the start where it has none now (eroded down to the floor) or reads
-        below that top (the kernel sum over a last sparse layer of grains; the fixed floor is
-        the lowest a bed can be)."""
+        """_column(), but the floor's top (at the start) where sph_core.levels.at_floor says the
+        bed is the floor's."""
         level = self._column(spec)
-        if math.isfinite(self.bed0.get(spec[0], math.nan)):
-            floor = self.floor[spec[2]]
-            return floor if math.isnan(level) or level < floor else level
+        if spec[0] in self.bed0 and at_floor(level, self.bed0[spec[0]], self.floor[spec[2]]):
+            return self.floor[spec[2]]
         return level
 
     def units(self) -> dict:

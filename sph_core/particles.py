@@ -122,10 +122,14 @@ def build_particles(scene: Scene, rho0: np.ndarray, groups: list[str]) -> Partic
                      needs_acc=fluid.copy(), ref=pos.copy(), ids=np.arange(n, dtype=np.int32))
 
 
+def wall_groups(scene: Scene) -> list[str]:
+    """The scene's wall groups in order of first use."""
+    return list(dict.fromkeys(b.wall for b in scene.blocks if b.wall is not None))
+
+
 def scene_particles(scene: Scene) -> Particles:
-    """build_particles of the scene at its materials' rho0, its wall groups in order of first use."""
-    groups = list(dict.fromkeys(b.wall for b in scene.blocks if b.wall is not None))
-    return build_particles(scene, np.array([m.rho0 for m in scene.materials]), groups)
+    """build_particles of the scene at its materials' rho0."""
+    return build_particles(scene, np.array([m.rho0 for m in scene.materials]), wall_groups(scene))
 
 
 def init_hydrostatic(p: Particles, eos: Tait, level: float, g: float, dim: int, dx: float) -> None:

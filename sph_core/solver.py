@@ -9,7 +9,7 @@ from sph_core.bundles import KernelParams, ParticleArrays
 from sph_core.interactions import momentum_pass, rates_pass, stress_pass
 from sph_core.kernel import normalisation
 from sph_core.neighbours import NeighbourLists, any_outside
-from sph_core.particles import STATE, hydrostatic_start, scene_particles
+from sph_core.particles import STATE, hydrostatic_start, scene_particles, wall_groups
 from sph_core.physics.damping.zone import damp_velocities
 from sph_core.physics.declare import SetUp
 from sph_core.physics.eos.tait import tait_for, velocity_scale
@@ -44,7 +44,7 @@ class Solver:
         self.h = scene.support * scene.dx
         self.kernel = KernelParams(self.h, normalisation(scene.dim, self.h), True if scene.dim == 3 else None)
         self.particles = p = scene_particles(scene)
-        self.groups = list(dict.fromkeys(b.wall for b in scene.blocks if b.wall is not None))
+        self.groups = wall_groups(scene)
         rho0 = np.array([m.rho0 for m in scene.materials])
         self.v_max, self.v_max_source = velocity_scale(scene, p, self.groups)
         self.eos = tait_for(rho0, self.v_max, mach=scene.mach)

@@ -75,3 +75,12 @@ def test_a_set_table_written_with_toml_dotted_keys_sets_those_paths():
     _, (scene,) = check_cosim(data, str(UNBERTHING), UNBERTHING.parent)
     assert scene.effects["xsph"]["eps"] == 0.2 and scene.perturb == 1e-6
     assert {"gravity", "viscosity", "soil"} <= set(scene.effects)  # the other effects kept
+
+
+def test_overwrite_keeps_the_old_run_when_the_new_scene_fails_to_build(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["run", DAMBREAK, "--set", "scene.dx=0.006", "--steps", "5", "--out", out, "--quiet"]) == 0
+    before = (out / "run.json").read_text()
+    assert main(["run", DAMBREAK, "--set", "scene.dx=0.03", "--overwrite", "--out", out, "--quiet"]) == 1
+    assert "outside the domain" in capsys.readouterr().err  # walls past the domain at this dx
+    assert (out / "run.json").read_text() == before and (out / "checkpoint.h5").is_file()

@@ -30,12 +30,12 @@ def snapshot_folders(folder: Path) -> list[Path]:
     return out + sorted(d for d in folder.iterdir() if d.is_dir() and snapshot_files(d))
 
 
-def scour_signals(data: dict, probes: dict) -> dict[str, np.ndarray]:
-    """Time-series signals of the scour probes: a dataset named like the probe, or
-    <component>.<probe> in a coupled run."""
+def scour_signals(data: dict, probes: dict, kind: str = "scour") -> dict[str, np.ndarray]:
+    """Time-series signals of the probes of this kind (scour, or surface: wave gauges): a dataset
+    named like the probe, or <component>.<probe> in a coupled run."""
     out = {}
     for name, p in probes.items():
-        if p["kind"] != "scour":
+        if p["kind"] != kind:
             continue
         for key in data:
             if key == name or key.endswith("." + name):
@@ -112,8 +112,7 @@ def _bed_summary(b) -> dict:
     out = {"times_s": b.times.tolist(), "points": int(final.size), "files": [str(f) for f in b.files]}
     if np.isfinite(final).any():
         depth = b.level[0] - b.floor  # depth to the floor at each point (nan where unknown)
-        at_floor = np.zeros(b.level.shape, bool) if b.at_floor is None else b.at_floor
-        reached = (at_floor | (b.scour >= depth - FLOOR_TOLERANCE * b.dx)).reshape(len(b.times), -1)
+        reached = (b.at_floor | (b.scour >= depth - FLOOR_TOLERANCE * b.dx)).reshape(len(b.times), -1)
         k, j = int(np.nanargmax(final)), int(np.nanargmin(final))
         out["final_max_scour"] = {"m": float(final.flat[k]), "at": [float(g.flat[k]) for g in grid],
                                   "reached_floor": bool(reached[-1, k]), "floor_m": float(depth.flat[k])}

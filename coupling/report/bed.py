@@ -23,7 +23,7 @@ import numpy as np
 from sph_core.atomic import atomic_write_text
 from sph_core.h5read import attribute, dataset, listing, open_h5
 from sph_core.kernel import normalisation
-from sph_core.levels import floor_level, level_points
+from sph_core.levels import at_floor, floor_level, level_points
 from sph_core.monitors import LEVEL_STEP
 from sph_core.output import write_h5
 from sph_core.schema import SceneError
@@ -157,9 +157,9 @@ class BedSeries:
     axes: list  # [x] or [x, y]
     level: np.ndarray  # (k, nx) or (k, ny, nx); nan where no soil; the floor's top where at_floor
     files: list  # [bed.h5, csv...]
-    at_floor: np.ndarray | None = None  # like level: a bed at the start, eroded down to the floor
-    floor: float = math.nan  # the floor's top [m] (floor_level of the soil at the first snapshot)
-    dx: float = math.nan  # particle spacing [m]
+    at_floor: np.ndarray  # like level: where the bed is the floor's (sph_core.levels.at_floor)
+    floor: float  # the floor's top [m] (floor_level of the soil at the first snapshot)
+    dx: float  # particle spacing [m]
 
     @property
     def scour(self) -> np.ndarray:
@@ -191,10 +191,9 @@ def bed_series(folder: Path, times: list[float] | None = None, spacing: float | 
         levels.append(bed_levels(s, points).reshape(shape))
     level = np.array(levels)
     floor = floor_level(first.data["position"], soil_mask(first), first.dim, first.dx)
-    with np.errstate(invalid="ignore"):  # a bed at the start, none now or read below the floor (as the monitors)
-        at_floor = np.isfinite(level[0]) & (np.isnan(level) | (level < floor))
-    level[at_floor] = floor
-    series = BedSeries(np.array(ts), axes, level, [], at_floor, floor, first.dx)
+    floored = at_floor(level, level[0], floor)  # as the monitors read it
+    level[floored] = floor
+    series = BedSeries(np.array(ts), axes, level, [], floored, floor, first.dx)
     series.files = _save(Path(folder) / "bed", series, first)
     return series
 
@@ -206,9 +205,8 @@ def _time_of(path: Path) -> float:
 
 def _save(folder: Path, b: BedSeries, s: Snapshot) -> list[Path]:
     names = ["x", "y"][: len(b.axes)]
-    at_floor = np.zeros(b.level.shape, bool) if b.at_floor is None else b.at_floor
     data = {"time": b.times, **dict(zip(names, b.axes)), "level": b.level, "scour": b.scour,
-            "at_floor": at_floor.astype(np.uint8)}
+            "at_floor": b.at_floor.astype(np.uint8)}
     write_h5(folder / "bed.h5", data, {"dx": s.dx, "dim": s.dim, "method": METHOD, "floor_m": b.floor,
                                        "soil_materials": json.dumps(s.soil)})
     files = [folder / "bed.h5"]

@@ -25,10 +25,10 @@ from coupling.report.figures import _profile, scour_axes
 from coupling.report.markdown import _f
 from coupling.report.plotting import pyplot, save_figure
 from coupling.report.series import read_run
+from coupling.sweep.runner import KIND, SWEEP_FILE, VERSION
 from sph_core.atomic import atomic_write_text
 from sph_core.schema import SceneError, UsageError
 
-SWEEP_FILE = "sweep.json"
 COST = ("particles", "steps", "macro_steps", "wall_s")  # from each variant's run.json
 STATS = ("mean", "std", "min", "max")
 PEAK = ("max_m", "t_max_s", "final_m", "reached_floor", "t_floor_s")  # of a scour probe, from _peak
@@ -42,10 +42,10 @@ def read_sweep(folder: Path) -> dict:
     """SWEEP/sweep.json, checked; junk or a missing key is a one-line SceneError naming both."""
     path = Path(folder) / SWEEP_FILE
     s = json_object(path, "sweep file")
-    if s.get("kind") != "kolk-sweep":
-        raise SceneError(f"{path}: 'kind' = {s.get('kind')!r}: expected 'kolk-sweep' (a file `kolk sweep` wrote)")
-    if s.get("version") != 1:
-        raise SceneError(f"{path}: 'version' = {s.get('version')!r}: expected 1")
+    if s.get("kind") != KIND:
+        raise SceneError(f"{path}: 'kind' = {s.get('kind')!r}: expected {KIND!r} (a file `kolk sweep` wrote)")
+    if s.get("version") != VERSION:
+        raise SceneError(f"{path}: 'version' = {s.get('version')!r}: expected {VERSION}")
     keys = _field(path, s, "keys", list, "keys")
     if not all(isinstance(k, str) for k in keys):
         raise SceneError(f"{path}: 'keys' = {keys!r}: expected a list of names")
@@ -81,11 +81,6 @@ def _field(path: Path, obj: dict, key: str, kind: type, where: str):
     return obj[key]
 
 
-def _surface_signals(data: dict, probes: dict) -> dict[str, np.ndarray]:
-    """The surface monitors' signals, matched to the probes as scour_signals matches scour probes."""
-    return scour_signals(data, {n: {**p, "kind": "scour"} for n, p in probes.items() if p["kind"] == "surface"})
-
-
 def wave_height(t: np.ndarray, level: np.ndarray) -> float:
     """max - min of a surface level over the second half of the record (nan where it is dry throughout)."""
     late = level[t >= t[0] + 0.5 * (t[-1] - t[0])] if t.size else level
@@ -112,7 +107,7 @@ def _variant(folder: Path) -> tuple[dict, dict, dict]:
         floor = floor_depths(first, {n: probes[n] for n in scour})
         for name, v in scour.items():  # as _snapshot_outputs reads them
             peak = _peak(t, v, floor[name], first.dx)
-            results.update({f"{prefix}{name}.{k}": float(peak[k]) for k in PEAK if k in peak})
+            results.update({f"{prefix}{name}.{k}": float(peak[k]) for k in PEAK})
             curves["scour"][prefix + name] = (t, to_floor(v, floor[name])[0])
         b = bed_series(f)
         if b is not None:
@@ -122,7 +117,7 @@ def _variant(folder: Path) -> tuple[dict, dict, dict]:
                     results[f"{prefix}bed.{word}_m"] = bed[what]["m"]
                     results.update({f"{prefix}bed.{word}_{axis}_m": x for axis, x in zip("xy", bed[what]["at"])})
             curves["bed"][f.name if prefix else ""] = (b, *_profile(b))
-        for name, v in _surface_signals(data, probes).items():
+        for name, v in scour_signals(data, probes, kind="surface").items():
             results[f"{prefix}{name}.wave_height_m"] = wave_height(t, v)
     return cost, results, curves
 

@@ -94,6 +94,8 @@ def _combine(keys: list[str], lists: list[list], zipped: bool, source: str, ense
     count = (min(map(len, lists), default=1) if zipped else math.prod(map(len, lists))) * ensemble
     if count > MAX_VARIANTS:
         raise UsageError(f"{source}: {count:,} runs: at most {MAX_VARIANTS:,}")
+    if zipped and not keys:
+        raise UsageError(f"{source}: --zip pairs the values of the --set keys, and there are none")
     if zipped:
         sizes = {k: len(v) for k, v in zip(keys, lists)}
         if len(set(sizes.values())) > 1:
@@ -130,9 +132,7 @@ def sph_components(scene: Path) -> list[str] | None:
 
 
 def plan_from_options(scene: Path, sets: list[str], zipped: bool, ensemble: int) -> Plan:
-    """The plan of `kolk sweep SCENE --set KEY=V1,V2 ...`."""
-    if ensemble < 1:
-        raise UsageError(f"--ensemble = {ensemble}: must be >= 1")
+    """The plan of `kolk sweep SCENE --set KEY=V1,V2 ...` (ensemble >= 1, checked by the command)."""
     keys, lists = [], []
     for text in sets:
         key, values = parse_assignment(text)

@@ -23,7 +23,8 @@ from sph_core.checkpoint import CHECKPOINT, read_names
 from sph_core.interrupt import SIGNALS, StopRequest
 from sph_core.schema import SceneError, UsageError
 
-SWEEP_FILE = "sweep.json"
+SWEEP_FILE = "sweep.json"  # DIR/sweep.json, read by coupling.report.sweep
+KIND = "kolk-sweep"
 VERSION = 1
 GEOMETRY_CHECK_MAX = 2_000_000  # particles: up to this many, a variant's blocks are built to check them
 SAME_END = 1e-9  # relative: a run that reached the end time up to round-off is finished
@@ -101,11 +102,8 @@ def check(plan: Plan, out: Path, options: list[str], overwrite: bool) -> list[Jo
         folder = out.absolute() / v.name
         try:
             argv = v.argv(plan.scene.absolute(), folder, options)
-            args = parser().parse_args(argv)
-            args.dry_run = True  # checked, the folder left as it is: the worker's run clears or resumes it
-            run = prepare(args)
-            if run.total["problem"] and not args.force:  # what `kolk run` refuses without --force
-                raise UsageError(f"the run {run.total['problem']} (sph_core.preflight); --force runs it all the same")
+            held = ["--overwrite"] if _state(folder)[0] != "none" else []  # accepted here; prepare removes nothing
+            run = prepare(parser().parse_args([*argv, *held]))
             if run.total["particles"] <= GEOMETRY_CHECK_MAX:
                 for scene in run.scenes:
                     scene_particles(scene)  # the blocks at this dx: inside the domain, clear of walls
@@ -114,7 +112,7 @@ def check(plan: Plan, out: Path, options: list[str], overwrite: bool) -> list[Jo
             raise UsageError(f"variant {v.name}: not a valid `kolk run` command line (see above)") from None
         except SceneError as e:
             raise type(e)(f"variant {v.name}: {' '.join(str(e).split())}") from None
-        flags = {"resume": ["--resume"], "run": ["--overwrite"] if _state(folder)[0] != "none" else [], "skip": []}
+        flags = {"resume": ["--resume"], "run": held, "skip": []}
         job = Job(v, [*argv, *flags[action]], ["kolk", *argv], run.total, action)
         if action == "skip":
             job.status, job.wall_s = "finished", _wall(folder)
@@ -126,13 +124,16 @@ def _record(out: Path, plan: Plan, jobs: list[Job], info: dict) -> None:
     variants = [{"name": j.variant.name, "folder": j.variant.name, "values": j.variant.values,
                  "member": j.variant.member, "command": j.command,
                  "particles": j.estimate["particles"], "status": j.status, "wall_s": j.wall_s} for j in jobs]
-    atomic_write_json(out / SWEEP_FILE, {"kind": "kolk-sweep", "version": VERSION, "scene": str(plan.scene),
+    atomic_write_json(out / SWEEP_FILE, {"kind": KIND, "version": VERSION, "scene": str(plan.scene),
                                          "source": plan.source, "keys": plan.keys, "zip": plan.zip,
                                          "ensemble": plan.ensemble, **info, "variants": variants})
 
 
 def _workers(jobs: list[Job], workers: int | None, threads: int | None, scheduler: str | None) -> tuple[int, int]:
     """(workers, numba threads per worker), checked against the machine's cores and memory."""
+    for option, value in (("--workers", workers), ("--threads-per-worker", threads)):
+        if value is not None and value < 1:
+            raise UsageError(f"{option} = {value}: must be >= 1")
     if scheduler is not None:
         return workers or 0, threads or 1
     from sph_core.preflight import physical_memory
@@ -141,8 +142,6 @@ def _workers(jobs: list[Job], workers: int | None, threads: int | None, schedule
     todo = [j for j in jobs if j.action != "skip"]
     workers = workers or max(1, min(len(todo), cores))
     threads = threads or max(1, cores // workers)
-    if workers < 1 or threads < 1:
-        raise UsageError(f"--workers = {workers}, --threads-per-worker = {threads}: each must be >= 1")
     if workers * threads > cores:
         raise UsageError(f"--workers = {workers} x --threads-per-worker = {threads} = {workers * threads} threads: "
                          f"more than this machine's {cores} cores (runs sharing cores slow each other down)")
