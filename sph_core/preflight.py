@@ -25,10 +25,6 @@ class Estimate:
     dt: float  # eq. 17 at the start [s]
     steps: int
 
-    def describe(self) -> str:
-        return (f"{self.particles:,} particles, {self.memory_bytes / 1e9:.2f} GB of memory, "
-                f"{self.steps:,} steps of {self.dt:.3g} s")
-
 
 def _cells(lo, hi, dx: float) -> int:
     return math.prod(max(0, int(round((b - a) / dx))) for a, b in zip(lo, hi))

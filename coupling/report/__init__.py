@@ -14,12 +14,10 @@ from pathlib import Path
 import numpy as np
 
 from coupling.report import figures, render
-from coupling.report.bed import Snapshot, bed_series, read_snapshot, snapshot_files
+from coupling.report.bed import Snapshot, bed_levels, bed_series, read_snapshot, snapshot_files
 from coupling.report.markdown import floor_notes, write_markdown
 from coupling.report.series import describe_series, read_run, series_figure, summary
-from sph_core.kernel import normalisation
-from sph_core.levels import floor_level, level_points
-from sph_core.monitors import LEVEL_STEP
+from sph_core.levels import floor_level
 from sph_core.schema import SceneError
 
 
@@ -59,8 +57,7 @@ def floor_depths(s: Snapshot, probes: dict) -> dict[str, float]:
         if p.get("material") not in s.materials or "mass" not in d or "density" not in d:
             continue
         select = (d["wall_group"] < 0) & (d["material"] == s.materials.index(p["material"]))
-        bed0 = level_points(d["position"], d["mass"] / d["density"], select, p["point"], s.dim, s.h,
-                            normalisation(s.dim, s.h), LEVEL_STEP * s.dx, on_floor=True)[0]
+        bed0 = bed_levels(s, p["point"], select)[0]
         out[name] = float(bed0 - floor_level(d["position"], select, s.dim, s.dx))
     return out
 

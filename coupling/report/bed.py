@@ -130,14 +130,16 @@ def soil_mask(s: Snapshot) -> np.ndarray:
     return (s.data["wall_group"] < 0) & np.isin(s.data["material"], soil)
 
 
-def bed_levels(s: Snapshot, points: np.ndarray) -> np.ndarray:
-    """Bed level above horizontal points (m, dim - 1) of one snapshot."""
+def bed_levels(s: Snapshot, points: np.ndarray, select: np.ndarray | None = None) -> np.ndarray:
+    """Bed level above horizontal points (m, dim - 1) of one snapshot: of its soil materials, or
+    of the particles `select` picks."""
     d = s.data
     for k in ("mass", "density"):
         if k not in d:
             raise SceneError(f"{s.path}: snapshot lacks dataset {k!r} (the bed level needs it: snapshots "
                              "since kolk 0.1's bed analysis hold it)")
-    return level_points(d["position"], d["mass"] / d["density"], soil_mask(s), points, s.dim, s.h,
+    return level_points(d["position"], d["mass"] / d["density"], soil_mask(s) if select is None else select,
+                        points, s.dim, s.h,
                         normalisation(s.dim, s.h), LEVEL_STEP * s.dx, on_floor=True)
 
 
