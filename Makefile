@@ -20,7 +20,7 @@ demo: $(STAMP)
 	$(BIN)/kolk report runs/demo
 
 test: $(STAMP)
-	$(BIN)/python -m pytest
+	PYTHONFAULTHANDLER=1 $(BIN)/python -m pytest  # a crash, even at exit, prints every thread's stack
 
 clean:
 	rm -rf runs .pytest_cache

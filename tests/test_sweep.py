@@ -29,6 +29,14 @@ def main(argv) -> int:
     return kolk_main([str(a) for a in argv])
 
 
+def kolk(argv, program: str = "sys.exit(main(sys.argv[1:]))") -> subprocess.CompletedProcess:
+    """`kolk ARGV` in a fresh interpreter, as a user runs it: the Dask scheduler a sweep starts
+    lives and ends there, not in the test process (dask/distributed#3555)."""
+    program = f"import sys; from coupling.cli import main; {program}"
+    return subprocess.run([sys.executable, "-c", program, *map(str, argv)], cwd=ROOT, capture_output=True, text=True,
+                          timeout=600)
+
+
 def sweep_json(out: Path) -> dict:
     return json.loads((out / "sweep.json").read_text())
 
@@ -84,15 +92,18 @@ def test_a_bad_key_or_value_is_one_line_before_anything_runs(tmp_path, capsys, a
     assert not out.exists()
 
 
-def test_variants_equal_the_runs_one_by_one_and_a_failing_one_does_not_stop_the_rest(tmp_path, capsys):
+def test_variants_equal_the_runs_one_by_one_and_a_failing_one_does_not_stop_the_rest(tmp_path):
     out = tmp_path / "sweep"
     out.mkdir()
     (out / "dx=0.005").write_text("a file where the variant's folder goes: its run fails")
-    threads = {k: os.environ.get(k) for k in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS")}
-    code = main(["sweep", DAMBREAK, "--set", "scene.dx=0.006,0.0055,0.005", *SHORT, *TWO, "--out", out, "--json"])
-    assert code == 1  # a variant failed
-    assert {k: os.environ.get(k) for k in threads} == threads  # the workers' thread settings stay theirs
-    summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    threads = ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS")  # the workers' thread settings stay theirs
+    done = kolk(["sweep", DAMBREAK, "--set", "scene.dx=0.006,0.0055,0.005", *SHORT, *TWO, "--out", out, "--json"],
+                "import os; code = main(sys.argv[1:]); print({k: os.environ.get(k) for k in %r}); sys.exit(code)"
+                % (threads,))
+    assert done.returncode == 1, done.stderr  # a variant failed
+    lines = done.stdout.strip().splitlines()
+    assert lines[-1] == str({k: os.environ.get(k) for k in threads})
+    summary = json.loads(lines[-2])
     assert summary["workers"] == 2 and summary["threads_per_worker"] == 1
     got = statuses(out)
     assert got["dx=0.006"] == got["dx=0.0055"] == "finished"
@@ -116,8 +127,9 @@ def test_a_sweep_started_again_skips_what_finished_and_resumes_what_stopped(tmp_
     assert main([*commands[low][1:], "--quiet"]) == 0
     assert main([*commands[high][1:], "--quiet", "--steps", "3"]) == 0
     finished = (out / low / "run.json").stat().st_mtime_ns
-    assert main(["sweep", UNBERTHING, *sets, *TWO, "--out", out]) == 0
-    assert "skipped" in capsys.readouterr().err
+    done = kolk(["sweep", UNBERTHING, *sets, *TWO, "--out", out])
+    assert done.returncode == 0, done.stderr
+    assert "skipped" in done.stderr
     assert (out / low / "run.json").stat().st_mtime_ns == finished  # not run again
     resumed = json.loads((out / high / "run.json").read_text())
     assert resumed["status"] == "finished" and resumed["resumed_from"] == pytest.approx(0.3)
@@ -149,12 +161,14 @@ def test_kolk_run_does_not_load_dask():
 
 
 def test_a_sweep_runs_on_the_cluster_a_scheduler_address_names(tmp_path):
-    from distributed import LocalCluster
-
     out = tmp_path / "sweep"
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, memory_limit=0, dashboard_address=":0") as c:
-        assert main(["sweep", DAMBREAK, "--set", "scene.dx=0.006,0.0055", *SHORT, "--scheduler", c.scheduler_address,
-                     "--out", out, "--quiet"]) == 0
+    done = kolk(["sweep", DAMBREAK, "--set", "scene.dx=0.006,0.0055", *SHORT, "--out", out, "--quiet"],
+                "from distributed import LocalCluster\n"
+                "if __name__ == '__main__':\n"
+                "    with LocalCluster(n_workers=2, threads_per_worker=1, memory_limit=0, dashboard_address=':0') as c:\n"
+                "        code = main([*sys.argv[1:], '--scheduler', c.scheduler_address])\n"
+                "    sys.exit(code)")
+    assert done.returncode == 0, done.stderr
     assert set(statuses(out).values()) == {"finished"}
     alone = tmp_path / "alone"
     assert main(["run", DAMBREAK, "--set", "scene.dx=0.0055", *SHORT, "--out", alone, "--quiet"]) == 0
