@@ -81,20 +81,27 @@ def cmd_bench(args) -> int:
 
     try:
         if args.suite:
+            if args.contended:
+                raise UsageError("bench --suite --contended: the suite has its contended rows already")
             from sph_core.bench_suite import describe_suite, suite
 
             return print_result(args, suite(quick=args.quick), describe_suite)
         if args.profile:
+            from contextlib import nullcontext
+
             from sph_core.profile import describe_profile, profile_steps
 
             solver = b.warmed_solver(args.case, args.particles, args.off, args.threads, skin=args.skin)
-            return print_result(args, profile_steps(solver, args.steps or 100), describe_profile)
+            with b.competing_load() if args.contended else nullcontext():
+                result = profile_steps(solver, args.steps or 100)
+            return print_result(args, result, describe_profile)
         if args.shares:
             result = b.shares(particles=args.particles, threads=args.threads, case=args.case,
-                              steps=args.steps or 200, skin=args.skin)
+                              steps=args.steps or 200, skin=args.skin, contended=args.contended)
         else:
             result = b.bench(particles=args.particles, off=args.off, threads=args.threads,
-                             sim_time=args.sim_time, case=args.case, steps=args.steps, skin=args.skin)
+                             sim_time=args.sim_time, case=args.case, steps=args.steps, skin=args.skin,
+                             contended=args.contended)
     except ValueError as e:
         print(f"kolk bench: error: {e}", file=sys.stderr)
         return 2
@@ -178,6 +185,8 @@ def parser() -> argparse.ArgumentParser:
     b.add_argument("--suite", action="store_true", help="the benchmark suite: 2D dam break on 2 and 1 threads, "
                    "3D dam break, Louvain, size sweeps to 1M particles in 2D and 3D, start-up (4.5 min here)")
     b.add_argument("--quick", action="store_true", help="with --suite: one run a row, sweeps to 100k")
+    b.add_argument("--contended", action="store_true", help="time the steps beside one busy single-threaded "
+                   "process that the bench starts and stops (a shared machine)")
     b.add_argument("--threads", type=int, help="numba threads (default: all cores)")
     b.add_argument("--skin", type=float, default=0.0, help="neighbour-list skin, a share of h ([scene] skin; "
                    "default 0: lists built every step)")

@@ -9,7 +9,10 @@ from __future__ import annotations
 
 import functools
 import math
+import subprocess
+import sys
 import time
+from contextlib import contextmanager, nullcontext
 from dataclasses import replace
 from pathlib import Path
 
@@ -104,11 +107,26 @@ def warmed_solver(case: str, particles: int, off: str = "", threads: int | None 
     return solver
 
 
+@contextmanager
+def competing_load():
+    """One busy single-threaded process (a Python loop) for the block's duration: the bounded
+    competition of `kolk bench --contended`, as a second program on a shared machine."""
+    busy = subprocess.Popen([sys.executable, "-c", "while True: pass"])
+    try:
+        time.sleep(0.2)  # running before the timing starts
+        yield
+    finally:
+        busy.kill()
+        busy.wait()
+
+
 def bench(particles: int = 20000, off: str = "", threads: int | None = None, sim_time: float | None = None,
-          warmup_steps: int = 5, case: str = "dambreak", steps: int | None = None, skin: float = 0.0) -> dict:
+          warmup_steps: int = 5, case: str = "dambreak", steps: int | None = None, skin: float = 0.0,
+          contended: bool = False) -> dict:
     """Step for sim_time (default 0.02 s for the 2D dam break) or a fixed number of steps (the
     default for the Louvain case, whose viscous time step is about 1e-5 s, the wave tank and
-    the 3D dam break). baseline_rss_bytes: the process's peak memory before the solver is built."""
+    the 3D dam break); contended: beside one busy process (competing_load) while stepping.
+    baseline_rss_bytes: the process's peak memory before the solver is built."""
     if sim_time is None and steps is None:
         sim_time, steps = (0.02, None) if case == "dambreak" else (None, 50 if case == "dambreak3d" else 200)
     baseline = peak_rss_bytes()
@@ -116,29 +134,33 @@ def bench(particles: int = 20000, off: str = "", threads: int | None = None, sim
     solver = warmed_solver(case, particles, off, threads, warmup_steps, skin)
     compile_s = time.perf_counter() - t0
     steps0, t_sim0 = solver.steps, solver.t
-    t1 = time.perf_counter()
-    if steps is not None:
-        for _ in range(steps):
-            solver.step()
-    else:
-        solver.advance_to(t_sim0 + sim_time)
-    wall = time.perf_counter() - t1
+    with competing_load() if contended else nullcontext():
+        t1 = time.perf_counter()
+        if steps is not None:
+            for _ in range(steps):
+                solver.step()
+        else:
+            solver.advance_to(t_sim0 + sim_time)
+        wall = time.perf_counter() - t1
     n = solver.particles.n
     taken = solver.steps - steps0
     return {"case": case, "dx": solver.scene.dx, "skin": skin, "particles": n, "effects": sorted(solver.scene.effects),
             "steps": taken, "sim_time": solver.t - t_sim0, "wall_s": wall, "compile_s": compile_s,
             "step_ms": 1e3 * wall / taken, "particle_steps_per_s": n * taken / wall,
-            "threads": numba.get_num_threads(), "threading_layer": numba.threading_layer(),
+            "threads": numba.get_num_threads(), "threading_layer": numba.threading_layer(), "contended": contended,
+            "tuned": solver.tuner is not None and len(solver.tuner.ladder) > 1,
+            "steps_by_threads": dict(solver.tuner.steps_at) if solver.tuner else {numba.get_num_threads(): taken},
             "peak_rss_bytes": peak_rss_bytes(), "baseline_rss_bytes": baseline}
 
 
 def shares(particles: int = 20000, threads: int | None = None, case: str = "louvain", steps: int = 200,
-           repeats: int = 3, skin: float = 0.0) -> dict:
+           repeats: int = 3, skin: float = 0.0, contended: bool = False) -> dict:
     """Wall time per step with all effects, and the share of it each effect costs: 1 - t(without
     it) / t(all), medians of `repeats` runs of `steps` steps each. Switching an effect off also
     switches off those that need it (suspension needs soil); its share includes theirs."""
     def median_step_ms(off: str) -> tuple[float, dict]:
-        runs = [bench(particles, off, threads, case=case, steps=steps, skin=skin) for _ in range(repeats)]
+        runs = [bench(particles, off, threads, case=case, steps=steps, skin=skin, contended=contended)
+                for _ in range(repeats)]
         return sorted(r["step_ms"] for r in runs)[repeats // 2], runs[0]
 
     full_ms, base = median_step_ms("")
@@ -149,7 +171,7 @@ def shares(particles: int = 20000, threads: int | None = None, case: str = "louv
         rows.append({"effect": name, "also_off": sorted(set(effects) - set(run["effects"]) - {name}),
                      "step_ms_without": ms, "share": 1.0 - ms / full_ms})
     return {"case": case, "particles": base["particles"], "threads": base["threads"], "steps": steps,
-            "repeats": repeats, "step_ms": full_ms, "effects": effects, "shares": rows}
+            "repeats": repeats, "contended": contended, "step_ms": full_ms, "effects": effects, "shares": rows}
 
 
 def describe(r: dict) -> str:
@@ -161,8 +183,13 @@ def describe(r: dict) -> str:
             also = f" (and {', '.join(s['also_off'])}, which need it)" if s["also_off"] else ""
             lines.append(f"  {s['effect']:>11}: {100 * s['share']:5.1f} % of the step{also}")
         return "\n".join(lines)
+    beside = ", beside one busy process" if r.get("contended") else ""
+    fewer = {int(k): v for k, v in r.get("steps_by_threads", {}).items() if int(k) < r["threads"]}
+    if r.get("tuned"):
+        beside += (f" (tuned: {sum(fewer.values())} of {sum(int(v) for v in r['steps_by_threads'].values())} "
+                   "steps, warm-up included, on fewer)")
     return (f"{what}, {r['particles']} particles, effects {', '.join(r['effects']) or 'none'}: "
-            f"{r['steps']} steps in {r['wall_s']:.2f} s on {r['threads']} thread(s) = "
+            f"{r['steps']} steps in {r['wall_s']:.2f} s on {r['threads']} thread(s){beside} = "
             f"{r['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s "
             f"(build + compile + warm-up {r['compile_s']:.1f} s)")
 

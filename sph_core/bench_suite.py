@@ -2,7 +2,9 @@
 (so its peak memory and compile time are its own, and numba's thread count is set at start).
 
 Rows: the 2D dam break at about 20k particles on 2 and 1 threads (steps over 0.02 s of
-simulated time after warm-up, medians of `repeats` runs), a 3D dam break at about 100k, the
+simulated time after warm-up, medians of `repeats` runs), the same beside one busy process
+(`contended`: 2 threads tuned, 1 thread, 2 threads fixed; at about 20k and 2k particles),
+a 3D dam break at about 100k, the
 water/soil Louvain step at about 20k, size sweeps 10k -> 1M particles in 2D and 3D, and the
 start-up of `kolk run` with cached and with freshly compiled kernels. Sweep points count a fixed
 number of particle-steps (about SWEEP_WORK) rather than a fixed simulated time, which at 1M
@@ -21,6 +23,7 @@ SWEEP_2D = (10_000, 30_000, 100_000, 300_000, 1_000_000)
 SWEEP_3D = (10_000, 30_000, 100_000, 300_000, 1_000_000)
 QUICK_SWEEP = (10_000, 30_000, 100_000)
 SWEEP_WORK = 3e7  # particle-steps timed per sweep point
+CONTENDED = {20_000: 300, 2_000: 1500}  # particles: steps timed beside the busy process
 KEYS = ("particles", "steps", "wall_s", "compile_s", "particle_steps_per_s", "threads", "peak_rss_bytes")
 START_SCENE = Path(__file__).resolve().parents[1] / "scenes" / "dambreak_2d.toml"
 
@@ -42,6 +45,20 @@ def _median_run(repeats: int, **kwargs) -> dict:
     best = dict(runs[len(runs) // 2])
     best["runs_particle_steps_per_s"] = [r["particle_steps_per_s"] for r in runs]
     return best
+
+
+def contended() -> list[dict]:
+    """The 2D dam break beside one busy process (bench.competing_load): on 2 threads with the
+    thread tuner, on 1 thread, and on 2 threads fixed (KOLK_TUNE_THREADS=0)."""
+    from sph_core.threads import TUNE_ENV
+
+    rows = []
+    for n, steps in CONTENDED.items():
+        for threads, tuned in ((2, True), (1, True), (2, False)):
+            env = dict(os.environ, **({} if tuned else {TUNE_ENV: "0"}))
+            r = run_point(threads=threads, env=env, case="dambreak", particles=n, steps=steps, contended=True)
+            rows.append(r)
+    return rows
 
 
 def sweep(case: str, sizes, threads: int | None = None) -> dict:
@@ -83,6 +100,7 @@ def suite(quick: bool = False, repeats: int = 3) -> dict:
     return {
         "headline": headline,
         "one_thread": _median_run(repeats, threads=1, case="dambreak", particles=20_000),
+        "contended": contended(),
         "dambreak3d": run_point(threads=2, case="dambreak3d", particles=100_000, steps=50),
         "louvain": run_point(threads=2, case="louvain", particles=20_000, steps=200),
         "sweep_2d": sweep("dambreak", sizes2, threads=2),
@@ -104,6 +122,9 @@ def describe_suite(r: dict) -> str:
              "peak RSS [MB] |", "|---|---|---|---|---|---|---|---|"]
     lines.append(_row("2D dam break (headline)", r["headline"]))
     lines.append(_row("2D dam break", r["one_thread"]))
+    for c in r.get("contended", []):
+        how = "tuned" if c["tuned"] else ("fixed" if c["threads"] > 1 else "")
+        lines.append(_row(f"2D dam break beside a busy process{', ' + how if how else ''}", c))
     lines.append(_row("3D dam break", r["dambreak3d"]))
     lines.append(_row("2D Louvain, water and soil", r["louvain"]))
     for key, what in (("sweep_2d", "2D sweep"), ("sweep_3d", "3D sweep")):

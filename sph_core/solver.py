@@ -1,6 +1,9 @@
 """The SPH solver: builds a scene's particles and the step from the effects it names."""
 from __future__ import annotations
 
+import time
+
+import numba
 import numpy as np
 
 from sph_core.effects import BY_NAME, ParticleFields, active_fields, effect_records
@@ -21,6 +24,7 @@ from sph_core.physics.walls.generalised import FluidWalls, no_slip_pass, wall_pr
 from sph_core.physics.walls.repulsion import Repulsion
 from sph_core.scene import Scene
 from sph_core.sources import Jets
+from sph_core.threads import ThreadTuner, tuning_on
 from sph_core.walls import WallGroups
 
 
@@ -75,6 +79,7 @@ class Solver:
         self.t = 0.0
         self.steps = 0
         self.first_dt = None  # the first step of eq. 17 this solver took [s], for DT_COLLAPSE
+        self.tuner = ThreadTuner(numba.get_num_threads()) if tuning_on() else None  # sph_core.threads
         nb.update(p, self.steps, self.fields)
         self._rates()
         self._acceleration()
@@ -184,7 +189,20 @@ class Solver:
 
     def step(self, dt: float | None = None) -> float:
         """One kick-drift-kick step (sec. 2.7, see integrator.py), of the eq. 17 size
-        unless dt is given."""
+        unless dt is given; on the thread count the tuner chooses (sph_core.threads)."""
+        if self.tuner is None:
+            return self._step(dt)
+        outside = numba.get_num_threads()  # what the caller set, for whatever runs between steps
+        numba.set_num_threads(self.tuner.threads)
+        try:
+            t0 = time.perf_counter()
+            dt = self._step(dt)
+            self.tuner.record(time.perf_counter() - t0)
+        finally:
+            numba.set_num_threads(outside)
+        return dt
+
+    def _step(self, dt: float | None) -> float:
         p, f, fx, walls = self.particles, self.fields, self.fx, self.walls
         if dt is None:
             dt = self.stable_dt()

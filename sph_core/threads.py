@@ -1,0 +1,109 @@
+"""How kolk shares the cores with other programs: ThreadTuner.
+
+A parallel region of numba's default `omp` layer waits for its slowest thread: beside one busy
+process a 2,000-particle dam break ran 70x slower on 2 threads than on 1 (a thread that lost its
+core stalls every region of the step). The `tbb` layer (pip's `tbb`, its library loaded by path)
+holds up better under load but was 10-15 % slower here on a quiet machine, `workqueue` and
+OMP_WAIT_POLICY=passive slower still on small scenes (measurements: docs/performance.md).
+
+So the solver keeps numba's layer and tunes its thread count: it times its steps and now and
+then a few at the next count down (or back up), keeping whichever ran faster. Results do not
+depend on the thread count (every parallel loop writes its own entries; the reductions are
+integer counts and minima), so switching changes only the speed. KOLK_TUNE_THREADS=0 keeps the
+count fixed.
+"""
+from __future__ import annotations
+
+import os
+import time
+from collections import deque
+
+TUNE_ENV = "KOLK_TUNE_THREADS"
+WINDOW = 10  # steps, and
+WINDOW_S = 0.1  # seconds at the least, that a comparison of two counts takes from each
+FIRST_WAIT_S = 0.5  # wall time at one count before the next probe of another
+MAX_WAIT_S = 16.0  # the wait doubles after each probe that lost, up to this
+GAIN = 0.1  # a probe's typical step must be this much faster to switch
+HOPELESS = 1.5  # a probe stops once its steps took this many times the current count's typical one
+
+
+def layer_note() -> str:
+    """Which threading layer runs (after a parallel loop has) and whether the tuner is on."""
+    import numba
+
+    tuned = "thread count tuned to the load" if tuning_on() else f"thread count fixed ({TUNE_ENV}=0)"
+    return f"threading layer {numba.threading_layer()}, {tuned}"
+
+
+def tuning_on() -> bool:
+    return os.environ.get(TUNE_ENV, "1") != "0"
+
+
+def typical(times: list[float]) -> float:
+    """Mean step time without the slowest step: one step the system delayed does not decide,
+    steps that stall often (a thread without its core) do."""
+    return (sum(times) - max(times)) / (len(times) - 1)
+
+
+def full(times) -> bool:
+    return len(times) >= WINDOW and sum(times) >= WINDOW_S
+
+
+class ThreadTuner:
+    """The thread count of the next step, between 1 and `most`. It starts at `most`; after its
+    first window (WINDOW steps and WINDOW_S seconds at the least), and then every `wait`
+    seconds, it runs a window at the next count on the ladder (most, most/2, ..., 1), down or
+    back up, and switches when its typical step took less than 1 - GAIN of the last window's
+    at the current count. A probe stops as soon as its steps take HOPELESS times the typical
+    one (a count that stalls, or fewer threads on a quiet machine, costs two steps). Each
+    probe that lost doubles the wait, to MAX_WAIT_S, a switch resets it: a load that comes or
+    goes is followed within seconds, and quiet runs probe rarely."""
+
+    def __init__(self, most: int, clock=time.perf_counter) -> None:
+        self.ladder = sorted({max(1, most >> k) for k in range(most.bit_length())}, reverse=True)
+        self.level = 0
+        self.clock = clock
+        self.wait = FIRST_WAIT_S
+        self.next_probe = clock()
+        self.recent: deque[float] = deque()  # step times at the current count, the latest window
+        self.probe: tuple[int, list[float]] | None = None  # (level, step times) while probing
+        self.probes = 0
+        self.steps_at: dict[int, int] = {}  # thread count -> steps run at it
+
+    @property
+    def threads(self) -> int:
+        """The count the next step runs at."""
+        return self.ladder[self.probe[0] if self.probe else self.level]
+
+    def record(self, seconds: float) -> None:
+        """After a step that took `seconds` at `threads`."""
+        n = self.threads
+        self.steps_at[n] = self.steps_at.get(n, 0) + 1
+        if self.probe is None:
+            self.recent.append(seconds)
+            while len(self.recent) > WINDOW and sum(self.recent) - self.recent[0] >= WINDOW_S:
+                self.recent.popleft()
+            if len(self.ladder) > 1 and full(self.recent) and self.clock() >= self.next_probe:
+                self.probe = (self._candidate(), [])
+                self.probes += 1
+            return
+        level, times = self.probe
+        times.append(seconds)
+        hopeless = len(times) >= 2 and sum(times) >= HOPELESS * len(times) * typical(self.recent)
+        if not (hopeless or full(times)):
+            return
+        self.probe = None
+        if not hopeless and typical(times) < (1.0 - GAIN) * typical(self.recent):
+            self.level, self.recent, self.wait = level, deque(times), FIRST_WAIT_S  # soon back, if noise won
+        else:
+            self.wait = min(2.0 * self.wait, MAX_WAIT_S)
+        self.next_probe = self.clock() + self.wait
+
+    def _candidate(self) -> int:
+        """The level a probe tries: one down the ladder, or back up from the bottom; from the
+        middle of a longer ladder, down and up in turn."""
+        if self.level == 0:
+            return 1
+        if self.level == len(self.ladder) - 1:
+            return self.level - 1
+        return self.level + (1 if self.probes % 2 else -1)

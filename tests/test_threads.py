@@ -1,0 +1,98 @@
+"""The thread tuner (sph_core.threads): on a model machine whose step time depends on the
+thread count and the load, it runs at the faster count, follows a load that comes and goes,
+and its probes cost little; and switching the count mid-run leaves the run's results as they were."""
+import numba
+import numpy as np
+import pytest
+
+from sph_core.threads import FIRST_WAIT_S, MAX_WAIT_S, ThreadTuner
+
+QUIET = {2: 1.0e-3, 1: 1.6e-3}  # seconds a step, by thread count
+LOADED = {2: 40e-3, 1: 1.7e-3}  # a thread without its core stalls every parallel region
+
+
+class Machine:
+    def __init__(self):
+        self.now = 0.0
+
+    def clock(self):
+        return self.now
+
+    def run(self, tuner, seconds, times):
+        """Steps for `seconds` of wall time; returns the steps taken at each count."""
+        end, taken = self.now + seconds, {1: 0, 2: 0}
+        while self.now < end:
+            n = tuner.threads
+            self.now += times[n]
+            tuner.record(times[n])
+            taken[n] += 1
+        return taken
+
+
+def test_the_tuner_keeps_the_faster_count_and_follows_the_load():
+    m = Machine()
+    tuner = ThreadTuner(2, clock=m.clock)
+    quiet = m.run(tuner, 30.0, QUIET)
+    assert quiet[1] < 0.01 * quiet[2]  # a few probes at 1 thread
+    assert tuner.wait == MAX_WAIT_S  # each lost: probes now 16 s apart
+    t0 = m.now
+    loaded = m.run(tuner, 60.0, LOADED)
+    assert tuner.threads == 1 and loaded[2] < 60  # probes at 2 stop after 2 steps
+    ideal = 60.0 / LOADED[1]
+    assert loaded[1] + loaded[2] > 0.95 * ideal  # within 5 % of staying on 1 thread throughout
+    assert m.now - t0 >= 60.0
+    back = m.run(tuner, MAX_WAIT_S + 1.0, QUIET)
+    assert tuner.threads == 2 and back[2] > back[1]  # the load has gone: back on 2 within 16 s
+
+
+def test_a_switch_that_noise_won_is_taken_back_within_a_second():
+    m = Machine()
+    tuner = ThreadTuner(2, clock=m.clock)
+    m.run(tuner, 2.0, QUIET)
+    tuner.level = 1  # as if one noisy window had sent it to 1 thread
+    tuner.wait = FIRST_WAIT_S
+    tuner.next_probe = m.now + FIRST_WAIT_S
+    m.run(tuner, FIRST_WAIT_S + 0.2, QUIET)
+    assert tuner.threads == 2
+
+
+def test_one_thread_or_a_longer_ladder():
+    assert ThreadTuner(1).ladder == [1] and ThreadTuner(16).ladder == [16, 8, 4, 2, 1]
+    m = Machine()
+    alone = ThreadTuner(1, clock=m.clock)
+    m.run(alone, 5.0, {1: 1e-3})
+    assert alone.threads == 1 and alone.probes == 0
+
+
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs 2 threads")
+def test_switching_the_thread_count_every_step_leaves_the_run_bit_for_bit_as_it_was(monkeypatch):
+    """The dam break with water and walls for 60 steps, on 2 threads throughout and on 1 and 2
+    in turn: every parallel loop writes its own entries, so the results are the same bits."""
+    from sph_core.cases import dambreak_dict
+    from sph_core.scene import scene_from_dict
+    from sph_core.solver import Solver
+
+    class Alternate:
+        def __init__(self):
+            self.k = 0
+
+        @property
+        def threads(self):
+            return 1 + self.k % 2
+
+        def record(self, seconds):
+            self.k += 1
+
+    runs = []
+    for tuner in (None, Alternate()):
+        numba.set_num_threads(2)
+        s = Solver(scene_from_dict(dambreak_dict(0.01, {"gravity": {}, "viscosity": {}, "xsph": {}})))
+        s.tuner = tuner
+        for _ in range(60):
+            s.step()
+        runs.append((s.particles.pos.copy(), s.particles.vel.copy(), s.particles.rho.copy()))
+    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    for a, b in zip(*runs):
+        assert np.array_equal(a, b)
+    assert not np.array_equal(runs[0][0], Solver(scene_from_dict(dambreak_dict(
+        0.01, {"gravity": {}, "viscosity": {}, "xsph": {}}))).particles.pos)  # they did move
