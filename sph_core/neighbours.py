@@ -1,11 +1,15 @@
-"""Cell-linked neighbour search (cell size = kernel support h), O(N) in numba.
+"""Cell-linked neighbour search, O(N) in numba: cells of the support radius h across (y, z)
+and of h / split along x.
 
 A counting sort by cell key (x fastest, then y, then z) gives `order` and `cell_start`, so
-the three cells of a row along x are one contiguous range of `order`: a neighbour sweep
-visits 3 ranges in 2D and 9 in 3D. The solver puts the particle arrays themselves in that
-order every few steps (for memory locality); the sweep reads cells through `order` either
-way. Keys are clamped to the grid, so a particle outside the domain still gets a valid
-(edge) cell and the distance test stays exact.
+a row of cells along x is one contiguous range of `order`: a neighbour sweep visits 3 rows
+in 2D and 9 in 3D, each clipped to the cells along x that the circle (sphere) of radius h
+around the particle reaches, and skips rows it misses: with split 4 it tests 0.71 of the
+candidates of whole cells of h (2D and 3D dam breaks), in as many rows and the same memory
+order (finer cells across as well cost more rows and locality: docs/performance.md). The solver puts the particle arrays themselves in that order every few steps
+(for memory locality); the sweep reads cells through `order` either way. Keys are clamped to
+the grid, so a particle outside the domain still gets a valid (edge) cell, edge rows reach
+out to infinity, and the distance test stays exact.
 
 The physics passes do not sweep cells: fill_pairs turns one sweep into a neighbour list
 per particle (int32 indices), which every pass of the step then reads. NeighbourLists keeps
@@ -21,34 +25,40 @@ from numba import njit, prange
 from sph_core.bundles import PairLists
 
 
+SPLIT = 4  # cells along x in one support radius (measured: docs/performance.md)
+
+
 class CellGrid(NamedTuple):
     origin: np.ndarray  # (3,) lower corner of the grid [m]
-    cell: float  # cell edge, equal to the support radius h [m]
+    cell: float  # cell edge across (y, z), the support radius h [m]
     nx: int
     ny: int
     nz: int  # 1 in 2D
+    split: int  # cells along x are cell / split long
 
 
-def make_grid(lower, upper, h: float) -> CellGrid:
+def make_grid(lower, upper, h: float, split: int = 1) -> CellGrid:
     """Grid covering the box [lower, upper] (2 or 3 coordinates) with cells of edge
-    h (1 + 1e-9): a pair closer than h is never two cells apart after rounding."""
+    h (1 + 1e-9) across and h (1 + 1e-9) / split along x: a pair closer than h is never
+    two rows apart after rounding."""
     h = h * (1.0 + 1e-9)
     lo = np.zeros(3)
     hi = np.zeros(3)
     lo[: len(lower)] = lower
     hi[: len(upper)] = upper
-    n = [max(1, int(math.ceil((hi[k] - lo[k]) / h))) for k in range(3)]
+    n = [max(1, int(math.ceil((hi[k] - lo[k]) / (h / split if k == 0 else h)))) for k in range(3)]
     if len(lower) == 2:
         n[2] = 1
-    return CellGrid(lo, float(h), n[0], n[1], n[2])
+    return CellGrid(lo, float(h), n[0], n[1], n[2], int(split))
 
 
 @njit(cache=True)
-def cell_keys(pos, origin, cell, nx, ny, nz, keys):
+def cell_keys(pos, origin, cell, split, nx, ny, nz, keys):
     """Cell key of every particle, clamped to the grid."""
     inv = 1.0 / cell
+    inv_x = split / cell
     for i in range(pos.shape[0]):
-        cx = min(max(int((pos[i, 0] - origin[0]) * inv), 0), nx - 1)
+        cx = min(max(int((pos[i, 0] - origin[0]) * inv_x), 0), nx - 1)
         cy = min(max(int((pos[i, 1] - origin[1]) * inv), 0), ny - 1)
         cz = min(max(int((pos[i, 2] - origin[2]) * inv), 0), nz - 1)
         keys[i] = cx + nx * (cy + ny * cz)
@@ -98,33 +108,56 @@ def gather_rows(src, order, dst):
 
 @njit(cache=True, inline="always")
 def n_rows(nz):
-    """Number of contiguous x-rows of cells around a cell: 3 in 2D, 9 in 3D."""
+    """Number of rows of cells along x around a cell: 3 in 2D, 9 in 3D."""
     return 3 if nz == 1 else 9
 
 
 @njit(cache=True, inline="always")
-def row_range(key, k, nx, ny, nz, cell_start):
-    """Index range [lo, hi) of the k-th row of the 3 (or 3 x 3) cell rows around
-    cell `key`: cells (cx-1..cx+1, cy+dy, cz+dz), empty when the row is off-grid."""
-    cx = key % nx
+def _gap(v, c, n, low, cell):
+    """Distance from coordinate v to the slab of cell index c (of n) along one axis; the
+    first and last slabs reach out to infinity (keys are clamped into them)."""
+    lo = low + c * cell
+    if v < lo and c > 0:
+        return lo - v
+    if v > lo + cell and c < n - 1:
+        return v - lo - cell
+    return 0.0
+
+
+@njit(cache=True, inline="always")
+def sphere_row(x, key, k, origin, cell, split, nx, ny, nz, h2, cell_start):
+    """Index range [lo, hi) of `order` in the k-th of the 3 (3 x 3) rows of cells along x
+    around cell `key` (y and z offsets -1..1), clipped to the cells that can hold points
+    closer than sqrt(h2) to the point x (3 coordinates); empty when the row is off-grid or
+    beyond sqrt(h2). Conservative by a relative 1e-9: a pair the exact test accepts is never cut."""
     t = key // nx
     yy = t % ny + k % 3 - 1
     zz = t // ny + (k // 3 - 1 if nz > 1 else 0)
     if yy < 0 or yy >= ny or zz < 0 or zz >= nz:
         return 0, 0
+    slack = 1e-9 * cell
+    gy = max(_gap(x[1], yy, ny, origin[1], cell) - slack, 0.0)
+    gz = max(_gap(x[2], zz, nz, origin[2], cell) - slack, 0.0) if nz > 1 else 0.0
+    r2 = h2 - gy * gy - gz * gz
+    if r2 <= 0.0:
+        return 0, 0
+    rx = math.sqrt(r2) + slack
+    inv_x = split / cell
+    x0 = min(max(int(math.floor((x[0] - rx - origin[0]) * inv_x)), 0), nx - 1)
+    x1 = min(max(int(math.floor((x[0] + rx - origin[0]) * inv_x)), 0), nx - 1)
     base = nx * (yy + ny * zz)
-    return cell_start[base + max(cx - 1, 0)], cell_start[base + min(cx + 1, nx - 1) + 1]
+    return cell_start[base + x0], cell_start[base + x1 + 1]
 
 
 @njit(cache=True)
-def count_neighbours(pos, keys, cell_start, nx, ny, nz, h, counts):
+def count_neighbours(pos, keys, cell_start, origin, cell, split, nx, ny, nz, h, counts):
     """Number of particles within h of each particle (itself included), for particles in
     cell order (order = identity): a test helper checking the cell sweep."""
     h2 = h * h
     for i in range(pos.shape[0]):
         n = 0
         for k in range(n_rows(nz)):
-            lo, hi = row_range(keys[i], k, nx, ny, nz, cell_start)
+            lo, hi = sphere_row(pos[i], keys[i], k, origin, cell, split, nx, ny, nz, h2, cell_start)
             for j in range(lo, hi):
                 dx = pos[i, 0] - pos[j, 0]
                 dy = pos[i, 1] - pos[j, 1]
@@ -149,7 +182,7 @@ def separation(xi, yi, zi, pos, j, three_d):
 
 
 @njit(cache=True, inline="always")
-def _sweep_pairs(pos, keys, order, cell_start, nx, ny, nz, three_d, h2, i, pairs, s, cap,
+def _sweep_pairs(pos, keys, order, cell_start, origin, cell, split, nx, ny, nz, three_d, h2, i, pairs, s, cap,
                  movable, fluid_before):
     """Neighbours j closer than sqrt(h2) but not at x_i itself (i, and a particle that has
     come to lie exactly on top of i: the kernel gradient is zero there and r_ij / r would be
@@ -165,7 +198,7 @@ def _sweep_pairs(pos, keys, order, cell_start, nx, ny, nz, three_d, h2, i, pairs
     wall_i = not movable[i]
     c = 0
     for k in range(n_rows(nz)):
-        lo, hi = row_range(keys[i], k, nx, ny, nz, cell_start)
+        lo, hi = sphere_row(pos[i], keys[i], k, origin, cell, split, nx, ny, nz, h2, cell_start)
         if fluid_before is not None:  # nested: numba prunes only a bare "is not None" test
             if wall_i and fluid_before[hi] == fluid_before[lo]:
                 continue
@@ -239,8 +272,8 @@ def pair_offsets(pair_count, slack, pair_start):
 
 
 @njit(cache=True, parallel=True)
-def fill_pairs(pos, keys, order, cell_start, nx, ny, nz, three_d, h, movable, fluid_before, spread,
-               pair_start, pairs, pair_count):
+def fill_pairs(pos, keys, order, cell_start, origin, cell, split, nx, ny, nz, three_d, h, movable, fluid_before,
+               spread, pair_start, pairs, pair_count):
     """Neighbour lists in one sweep: particle i's neighbours go to
     pairs[pair_start[i] : pair_start[i] + pair_count[i]], as many as its list's capacity
     (pair_start[i + 1] - pair_start[i] - 1) holds; pair_count[i] is set to the true count.
@@ -250,7 +283,7 @@ def fill_pairs(pos, keys, order, cell_start, nx, ny, nz, three_d, h, movable, fl
     for k in prange(spread.size):
         i = spread[k]
         cap = pair_start[i + 1] - pair_start[i] - 1
-        c = _sweep_pairs(pos, keys, order, cell_start, nx, ny, nz, three_d, h * h, i, pairs,
+        c = _sweep_pairs(pos, keys, order, cell_start, origin, cell, split, nx, ny, nz, three_d, h * h, i, pairs,
                          pair_start[i], cap, movable, fluid_before)
         pair_count[i] = c
         overflow += c > cap
@@ -277,7 +310,7 @@ class NeighbourLists:
         self.three_d = True if dim == 3 else None
         self.skin = skin * h
         self.h_list = h + self.skin
-        self.grid = make_grid(lower, upper, self.h_list)
+        self.grid = make_grid(lower, upper, self.h_list, SPLIT)
         self.n_cells = self.grid.nx * self.grid.ny * self.grid.nz
         if self.n_cells >= 2 ** 31 or n >= 2 ** 31:  # keys and order are int32
             raise SceneError(f"{source}: domain: {self.n_cells} cells of {self.grid.cell:.3g} m and "
@@ -305,7 +338,7 @@ class NeighbourLists:
             due = steps - self.last_reorder >= REORDER_EVERY  # rebuilds are steps apart
         else:
             due = steps % REORDER_EVERY == 0
-        cell_keys(p.pos, g.origin, g.cell, g.nx, g.ny, g.nz, self.keys)
+        cell_keys(p.pos, g.origin, g.cell, g.split, g.nx, g.ny, g.nz, self.keys)
         counting_sort(self.keys, self.n_cells, self.order, self.cell_start)
         if due and not np.array_equal(self.order, np.arange(p.n)):
             self.reorder(particles, fields)
@@ -332,8 +365,8 @@ class NeighbourLists:
             self.pair_count = np.zeros(p.n, np.int32)
         if self.fluid_before is not None:
             fluid_prefix(self.order, p.movable, self.fluid_before)
-        sweep = (pos, self.keys, self.order, self.cell_start, g.nx, g.ny, g.nz, self.three_d, self.h_list,
-                 p.movable, self.fluid_before, self.spread)
+        sweep = (pos, self.keys, self.order, self.cell_start, g.origin, g.cell, g.split, g.nx, g.ny, g.nz,
+                 self.three_d, self.h_list, p.movable, self.fluid_before, self.spread)
         while True:
             pair_offsets(self.pair_count, PAIR_SLACK[self.dim], self.pair_start)
             if self.pairs.size < self.pair_start[-1]:

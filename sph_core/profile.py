@@ -12,7 +12,7 @@ import sph_core.neighbours as neighbours_module
 import sph_core.solver as solver_module
 import sph_core.walls as walls_module
 from sph_core.kernel import w
-from sph_core.neighbours import n_rows, row_range, separation
+from sph_core.neighbours import n_rows, separation, sphere_row
 
 # the passes the solver calls, by the name its modules call them under, with what they do
 PHASES = {
@@ -54,12 +54,13 @@ def kernel_sum_pass(pos, pair_start, pair_count, pairs, spread, three_d, h, sigm
 
 
 @njit(cache=True)
-def candidate_count(keys, cell_start, nx, ny, nz):
-    """Pairs the cell sweep tests (particles in the neighbour cell rows, summed)."""
+def candidate_count(pos, keys, cell_start, origin, cell, split, nx, ny, nz, h):
+    """Pairs the cell sweep tests (particles in the clipped rows of cells, summed), for lists
+    built at the current positions."""
     total = 0
     for i in range(keys.size):
         for k in range(n_rows(nz)):
-            lo, hi = row_range(keys[i], k, nx, ny, nz, cell_start)
+            lo, hi = sphere_row(pos[i], keys[i], k, origin, cell, split, nx, ny, nz, h * h, cell_start)
             total += hi - lo
     return total
 
@@ -107,7 +108,8 @@ def profile_steps(solver, steps: int) -> dict:
     for _ in range(steps):
         kernel_sum_pass(*args)
     floor = (time.perf_counter() - t1) / steps
-    candidates = float(candidate_count(solver.neighbours.keys, solver.neighbours.cell_start, g.nx, g.ny, g.nz) / p.n)
+    candidates = float(candidate_count(p.pos, nb.keys, nb.cell_start, g.origin, g.cell, g.split, g.nx, g.ny, g.nz,
+                                       nb.h_list) / p.n)
     rows = [{"pass": name, "what": PHASES[name], "calls_per_step": totals[name + "#"] / steps,
              "ms_per_step": 1e3 * totals[name] / steps, "share": totals[name] / wall}
             for name in PHASES if name in totals]

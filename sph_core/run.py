@@ -145,5 +145,9 @@ def run_scene(scene: Scene, out: str | Path, *, max_steps: int | None = None,
         log.info("%s: %d steps to t = %.6g s in %.2f s stepping (%.3g particle-steps/s), "
                  "peak memory %.0f MB", summary["status"], steps, solver.t, wall,
                  summary["particle_steps_per_s"], summary["peak_rss_bytes"] / 1e6)
+        if solver.tuner is not None:
+            from sph_core.threads import layer_note
+
+            log.info("%s; steps at each thread count: %s", layer_note(), solver.tuner.steps_at)
         log.close()
     return summary

@@ -19,8 +19,8 @@ import time
 from collections import deque
 
 TUNE_ENV = "KOLK_TUNE_THREADS"
-WINDOW = 10  # steps, and
-WINDOW_S = 0.1  # seconds at the least, that a comparison of two counts takes from each
+WINDOW_S = 0.1  # seconds, and
+MIN_STEPS = 3  # steps at the least, that a comparison of two counts takes from each
 FIRST_WAIT_S = 0.5  # wall time at one count before the next probe of another
 MAX_WAIT_S = 16.0  # the wait doubles after each probe that lost, up to this
 GAIN = 0.1  # a probe's typical step must be this much faster to switch
@@ -32,7 +32,11 @@ def layer_note() -> str:
     import numba
 
     tuned = "thread count tuned to the load" if tuning_on() else f"thread count fixed ({TUNE_ENV}=0)"
-    return f"threading layer {numba.threading_layer()}, {tuned}"
+    try:
+        layer = numba.threading_layer()
+    except ValueError:  # no parallel loop has run yet
+        layer = "not chosen yet"
+    return f"threading layer {layer}, {tuned}"
 
 
 def tuning_on() -> bool:
@@ -46,18 +50,19 @@ def typical(times: list[float]) -> float:
 
 
 def full(times) -> bool:
-    return len(times) >= WINDOW and sum(times) >= WINDOW_S
+    return len(times) >= MIN_STEPS and sum(times) >= WINDOW_S
 
 
 class ThreadTuner:
     """The thread count of the next step, between 1 and `most`. It starts at `most`; after its
-    first window (WINDOW steps and WINDOW_S seconds at the least), and then every `wait`
+    first window (WINDOW_S seconds and MIN_STEPS steps at the least), and then every `wait`
     seconds, it runs a window at the next count on the ladder (most, most/2, ..., 1), down or
     back up, and switches when its typical step took less than 1 - GAIN of the last window's
     at the current count. A probe stops as soon as its steps take HOPELESS times the typical
-    one (a count that stalls, or fewer threads on a quiet machine, costs two steps). Each
-    probe that lost doubles the wait, to MAX_WAIT_S, a switch resets it: a load that comes or
-    goes is followed within seconds, and quiet runs probe rarely."""
+    one, after two steps, or after one that took twice that (a count that stalls, or fewer
+    threads on a quiet machine, costs a step or two). Each probe that lost doubles the wait,
+    to MAX_WAIT_S, a switch resets it: a load that comes or goes is followed within seconds,
+    and quiet runs probe rarely."""
 
     def __init__(self, most: int, clock=time.perf_counter) -> None:
         self.ladder = sorted({max(1, most >> k) for k in range(most.bit_length())}, reverse=True)
@@ -81,7 +86,7 @@ class ThreadTuner:
         self.steps_at[n] = self.steps_at.get(n, 0) + 1
         if self.probe is None:
             self.recent.append(seconds)
-            while len(self.recent) > WINDOW and sum(self.recent) - self.recent[0] >= WINDOW_S:
+            while len(self.recent) > MIN_STEPS and sum(self.recent) - self.recent[0] >= WINDOW_S:
                 self.recent.popleft()
             if len(self.ladder) > 1 and full(self.recent) and self.clock() >= self.next_probe:
                 self.probe = (self._candidate(), [])
@@ -89,7 +94,8 @@ class ThreadTuner:
             return
         level, times = self.probe
         times.append(seconds)
-        hopeless = len(times) >= 2 and sum(times) >= HOPELESS * len(times) * typical(self.recent)
+        usual = typical(self.recent)
+        hopeless = (sum(times) >= HOPELESS * len(times) * usual) and (len(times) >= 2 or times[0] >= 2 * HOPELESS * usual)
         if not (hopeless or full(times)):
             return
         self.probe = None

@@ -40,14 +40,17 @@ def brute_counts(pos, h):
     return (r2 < h * h).sum(axis=1)
 
 
-def sweep(pos, lower, upper, h):
+SPLITS = (1, 4)  # cells along x of h, and of h / 4 (the solver's)
+
+
+def sweep(pos, lower, upper, h, split=1):
     """keys -> counting sort -> reorder -> count, as the solver does; counts returned in
     the original particle order, with the sorted keys, order and cell_start."""
-    g = make_grid(lower, upper, h)
+    g = make_grid(lower, upper, h, split)
     n_cells = g.nx * g.ny * g.nz
     n = pos.shape[0]
     keys = np.zeros(n, np.int64)
-    cell_keys(pos, g.origin, g.cell, g.nx, g.ny, g.nz, keys)
+    cell_keys(pos, g.origin, g.cell, g.split, g.nx, g.ny, g.nz, keys)
     order = np.zeros(n, np.int64)
     cell_start = np.zeros(n_cells + 1, np.int64)
     counting_sort(keys, n_cells, order, cell_start)
@@ -56,7 +59,7 @@ def sweep(pos, lower, upper, h):
     skeys = np.empty_like(keys)
     gather_rows(keys, order, skeys)
     counts = np.zeros(n, np.int64)
-    count_neighbours(spos, skeys, cell_start, g.nx, g.ny, g.nz, h, counts)
+    count_neighbours(spos, skeys, cell_start, g.origin, g.cell, g.split, g.nx, g.ny, g.nz, h, counts)
     back = np.empty_like(counts)
     back[order] = counts
     return back, keys, skeys, order, cell_start, g
@@ -76,9 +79,10 @@ def check_sort(keys, skeys, order, cell_start, n_cells):
         assert np.all(skeys[cell_start[c]:cell_start[c + 1]] == c)
 
 
+@pytest.mark.parametrize("split", SPLITS)
 @pytest.mark.parametrize("dim", (2, 3))
 @pytest.mark.parametrize("seed", range(3))
-def test_sweep_counts_equal_kdtree_counts(dim, seed):
+def test_sweep_counts_equal_kdtree_counts(dim, seed, split):
     rng = np.random.default_rng(seed)
     h = 0.12
     lower, upper = np.zeros(dim), np.array([1.0, 0.7, 0.5][:dim])
@@ -92,7 +96,7 @@ def test_sweep_counts_equal_kdtree_counts(dim, seed):
     p[40:60] = p[60:80] + np.array([h * (1 - 1e-9)] + [0.0] * (dim - 1))
     p[80:100] = p[100:120] + np.array([h * (1 + 1e-9)] + [0.0] * (dim - 1))
     pos = pad3(p)
-    counts, keys, skeys, order, cell_start, g = sweep(pos, lower, upper, h)
+    counts, keys, skeys, order, cell_start, g = sweep(pos, lower, upper, h, split)
     check_sort(keys, skeys, order, cell_start, g.nx * g.ny * g.nz)
     assert np.array_equal(counts, brute_counts(pos, h))
     # cKDTree counts pairs at r <= h; no pair sits at exactly h here, so they agree too
@@ -102,8 +106,9 @@ def test_sweep_counts_equal_kdtree_counts(dim, seed):
     assert counts.min() >= 1 and counts.max() > 5  # not a vacuous comparison
 
 
+@pytest.mark.parametrize("split", SPLITS)
 @pytest.mark.parametrize("dim", (2, 3))
-def test_clustered_particles_far_outside_and_empty_cells(dim):
+def test_clustered_particles_far_outside_and_empty_cells(dim, split):
     """Two tight clusters, one far outside the box on the high side and one beyond the
     low corner: all their keys clamp to edge cells; most cells are empty."""
     rng = np.random.default_rng(7)
@@ -114,7 +119,7 @@ def test_clustered_particles_far_outside_and_empty_cells(dim):
     c = rng.normal(0.0, 0.6 * h, (300, dim)) + 0.5  # inside
     edge = np.column_stack([rng.uniform(0, 1, 300)] + [np.full(300, 1.0 + 0.3 * h)] * (dim - 1))
     pos = pad3(np.concatenate([a, b, c, edge]))
-    counts, keys, skeys, order, cell_start, g = sweep(pos, lower, upper, h)
+    counts, keys, skeys, order, cell_start, g = sweep(pos, lower, upper, h, split)
     n_cells = g.nx * g.ny * g.nz
     check_sort(keys, skeys, order, cell_start, n_cells)
     assert np.count_nonzero(np.diff(cell_start)) < n_cells // 4  # mostly empty cells
@@ -126,6 +131,7 @@ def test_clustered_particles_far_outside_and_empty_cells(dim):
 
 
 def test_grid_shape_and_keys_of_known_points():
+    assert make_grid([0.0, 0.0], [1.0, 0.45], 0.1, 4)[2:5] == (40, 5, 1)
     g = make_grid([0.0, 0.0], [1.0, 0.45], 0.1)
     assert (g.nx, g.ny, g.nz) == (10, 5, 1)
     assert g.cell == pytest.approx(0.1, rel=1e-8)
@@ -134,7 +140,7 @@ def test_grid_shape_and_keys_of_known_points():
     pts = pad3(np.array([[0.05, 0.05], [0.95, 0.05], [0.05, 0.41], [0.55, 0.25],
                          [-3.0, -3.0], [7.0, 0.25], [0.15, 9.0]]))
     keys = np.zeros(len(pts), np.int64)
-    cell_keys(pts, g.origin, g.cell, g.nx, g.ny, g.nz, keys)
+    cell_keys(pts, g.origin, g.cell, g.split, g.nx, g.ny, g.nz, keys)
     # key = cx + nx * cy, clamped to [0, nx-1] x [0, ny-1]
     assert keys.tolist() == [0, 9, 40, 25, 0, 9 + 10 * 2, 1 + 10 * 4]
 
@@ -166,34 +172,35 @@ def point_sets(draw):
 
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(point_sets())
-def test_sweep_equals_brute_force_for_any_point_set(case):
+@given(point_sets(), st.sampled_from(SPLITS))
+def test_sweep_equals_brute_force_for_any_point_set(case, split):
     dim, h, coords = case
     pos = pad3(coords)
     lower, upper = np.zeros(dim), np.ones(dim)
-    counts, keys, skeys, order, cell_start, g = sweep(pos, lower, upper, h)
+    counts, keys, skeys, order, cell_start, g = sweep(pos, lower, upper, h, split)
     check_sort(keys, skeys, order, cell_start, g.nx * g.ny * g.nz)
     assert np.array_equal(counts, brute_counts(pos, h))
 
 
-def test_pair_just_inside_h_across_two_cell_edges_is_found():
+@pytest.mark.parametrize("split", SPLITS)
+def test_pair_just_inside_h_across_two_cell_edges_is_found(split):
     h = 0.38569165153513546
     x_i, x_j = 1.5427666061405416, 1.928458257675677  # x_i just below 4 h, x_j just below 5 h
     assert (x_j - x_i) ** 2 < h * h  # within the support as the sweep itself tests it
     pos = pad3(np.array([[x_i, 0.1], [x_j, 0.1]]))
-    counts, keys, *_ = sweep(pos, [0.0, 0.0], [40 * h, 2 * h], h)
+    counts, keys, *_ = sweep(pos, [0.0, 0.0], [40 * h, 2 * h], h, split)
     assert brute_counts(pos, h).tolist() == [2, 2]
     assert counts.tolist() == [2, 2]
 
 
-def neighbour_lists(pos, lower, upper, h, three_d, counts_before=None, movable=None):
+def neighbour_lists(pos, lower, upper, h, three_d, counts_before=None, movable=None, split=1):
     """keys -> counting sort -> fill_pairs without reordering the particles (as the solver
     does between reorderings): the lists as sets, and how many lists overflowed the first time.
     With movable, wall particles (not movable) list only movable neighbours."""
-    g = make_grid(lower, upper, h)
+    g = make_grid(lower, upper, h, split)
     n = pos.shape[0]
     keys = np.zeros(n, np.int32)
-    cell_keys(pos, g.origin, g.cell, g.nx, g.ny, g.nz, keys)
+    cell_keys(pos, g.origin, g.cell, g.split, g.nx, g.ny, g.nz, keys)
     order = np.zeros(n, np.int32)
     cell_start = np.zeros(g.nx * g.ny * g.nz + 1, np.int64)
     counting_sort(keys, g.nx * g.ny * g.nz, order, cell_start)
@@ -210,16 +217,17 @@ def neighbour_lists(pos, lower, upper, h, three_d, counts_before=None, movable=N
     while True:
         pair_offsets(count, PAIR_SLACK[3 if three_d else 2], start)
         pairs = np.full(start[-1], -1, np.int32)
-        overflow = fill_pairs(pos, keys, order, cell_start, g.nx, g.ny, g.nz, three_d, h, flags, fluid_before,
-                              spread, start, pairs, count)
+        overflow = fill_pairs(pos, keys, order, cell_start, g.origin, g.cell, g.split, g.nx, g.ny, g.nz, three_d, h,
+                              flags, fluid_before, spread, start, pairs, count)
         first = overflow if first is None else first
         if overflow == 0:
             break
     return [set(pairs[start[i]:start[i] + count[i]].tolist()) for i in range(n)], count, first
 
 
+@pytest.mark.parametrize("split", SPLITS)
 @pytest.mark.parametrize("dim", (2, 3))
-def test_neighbour_lists_are_the_brute_force_pairs_without_self(dim):
+def test_neighbour_lists_are_the_brute_force_pairs_without_self(dim, split):
     """Every list holds exactly the other particles closer than h (r^2 < h^2 as the passes
     compute it) and not on top of it (r = 0: the kernel gradient is zero there and r_ij / r
     would be 0 / 0), for shuffled particles (not in cell order), particles outside the grid box
@@ -231,7 +239,7 @@ def test_neighbour_lists_are_the_brute_force_pairs_without_self(dim):
     p = rng.uniform(-0.2, 1.2, (n, dim))
     p[:30] = p[30:60]  # duplicates: at r = 0, not neighbours of each other
     pos = pad3(p)
-    lists, count, overflow = neighbour_lists(pos, lower, upper, h, True if dim == 3 else None)
+    lists, count, overflow = neighbour_lists(pos, lower, upper, h, True if dim == 3 else None, split=split)
     d = pos[:, None, :] - pos[None, :, :]
     r2 = (d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1]) + d[..., 2] * d[..., 2]
     near = (r2 < h * h) & (r2 > 0.0)
@@ -242,8 +250,9 @@ def test_neighbour_lists_are_the_brute_force_pairs_without_self(dim):
     assert all(k + 30 not in lists[k] and k not in lists[k + 30] for k in range(30)) and count.max() > 3
 
 
+@pytest.mark.parametrize("split", SPLITS)
 @pytest.mark.parametrize("dim", (2, 3))
-def test_wall_lists_hold_only_the_fluid_and_fluid_lists_everything(dim):
+def test_wall_lists_hold_only_the_fluid_and_fluid_lists_everything(dim, split):
     """With fluid_before, a wall particle's list is exactly its movable neighbours (walls far
     from all fluid: empty), a fluid particle's list still every neighbour."""
     rng = np.random.default_rng(5)
@@ -253,7 +262,7 @@ def test_wall_lists_hold_only_the_fluid_and_fluid_lists_everything(dim):
     movable = p[:, 0] < 0.4  # fluid on the left, walls elsewhere: many walls without fluid
     pos = pad3(p)
     lists, count, _ = neighbour_lists(pos, np.zeros(dim), np.ones(dim), h, True if dim == 3 else None,
-                                      movable=movable)
+                                      movable=movable, split=split)
     r2 = np.sum((pos[:, None, :] - pos[None, :, :]) ** 2, axis=2)
     near = (r2 < h * h) & (r2 > 0.0)
     for i in range(n):
@@ -335,3 +344,24 @@ def test_a_skin_changes_a_run_only_by_round_off():
         runs.append((s.steps, p.pos[order], p.vel[order]))
     assert runs[0][0] == runs[1][0]
     assert np.abs(runs[0][1] - runs[1][1]).max() < 1e-9 and np.abs(runs[0][2] - runs[1][2]).max() < 1e-7
+
+
+@pytest.mark.parametrize("dim, most", ((2, 0.8), (3, 0.8)))
+def test_cells_split_along_x_cut_the_candidates_the_sweep_tests(dim, most):
+    """A lattice of spacing h / 2.4 (the solver's): rows clipped to cells of h / 4 along x test
+    at most `most` of the candidates of whole cells of h (the dam breaks: 0.71 in 2D and 3D), and
+    find the same neighbours."""
+    from sph_core.profile import candidate_count
+
+    h = 0.1
+    side = 12 if dim == 3 else 40
+    axes = [np.arange(side) * h / 2.4] * dim
+    pos = pad3(np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, dim) + 1e-3)
+    lower, upper = np.zeros(dim), np.full(dim, side * h / 2.4 + 0.01)
+    tested = {}
+    for split in SPLITS:
+        counts, keys, skeys, order, cell_start, g = sweep(pos, lower, upper, h, split)
+        spos = pos[order]
+        tested[split] = candidate_count(spos, skeys, cell_start, g.origin, g.cell, g.split, g.nx, g.ny, g.nz, h)
+        assert np.array_equal(counts, brute_counts(pos, h))
+    assert tested[4] < most * tested[1]
