@@ -114,7 +114,7 @@ def competing_load():
     busy = subprocess.Popen([sys.executable, "-c", "while True: pass"])
     try:
         time.sleep(0.2)  # running before the timing starts
-        yield
+        yield busy
     finally:
         busy.kill()
         busy.wait()

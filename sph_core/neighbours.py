@@ -83,12 +83,14 @@ def counting_sort(keys, n_cells, order, cell_start):
     for i in range(keys.size):
         cell_start[keys[i] + 1] += 1
     for c in range(n_cells):
-        cell_start[c + 1] += cell_start[c]
-    fill = cell_start[:-1].copy()
-    for i in range(keys.size):
+        cell_start[c + 1] += cell_start[c]  # the end of cell c
+    for i in range(keys.size - 1, -1, -1):  # from the back: stable, and no buffer to allocate
         c = keys[i]
-        order[fill[c]] = i
-        fill[c] += 1
+        cell_start[c + 1] -= 1
+        order[cell_start[c + 1]] = i
+    for c in range(n_cells):  # cell_start[c + 1] is the start of cell c now
+        cell_start[c] = cell_start[c + 1]
+    cell_start[n_cells] = keys.size
 
 
 @njit(cache=True)

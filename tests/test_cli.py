@@ -138,6 +138,19 @@ def test_bench_3d_case_reaches_its_particle_count_and_profile_accounts_for_the_s
     assert p["kernel_sum_ms"] > 0
 
 
+def test_bench_contended_times_the_steps_beside_a_busy_process_it_stops(capsys):
+    from sph_core.bench import competing_load
+
+    with competing_load() as busy:
+        assert busy.poll() is None  # running
+    assert busy.poll() is not None  # and gone after
+    assert main(["bench", "--particles", "1000", "--steps", "3", "--contended", "--json"]) == 0
+    r = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert r["contended"] is True and sum(r["steps_by_threads"].values()) == 3 + 5  # warm-up included
+    assert main(["bench", "--suite", "--contended"]) == 2
+    assert "has its contended rows already" in capsys.readouterr().err
+
+
 def test_bench_sweep_points_run_in_their_own_processes():
     from sph_core.bench_suite import KEYS, sweep
 
