@@ -94,7 +94,7 @@ def cmd_bench(args) -> int:
             solver = b.warmed_solver(args.case, args.particles, args.off, args.threads, skin=args.skin)
             with b.competing_load() if args.contended else nullcontext():
                 result = profile_steps(solver, args.steps or 100)
-            return print_result(args, result, describe_profile)
+            return print_result(args, dict(result, contended=args.contended), describe_profile)
         if args.shares:
             result = b.shares(particles=args.particles, threads=args.threads, case=args.case,
                               steps=args.steps or 200, skin=args.skin, contended=args.contended)

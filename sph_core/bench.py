@@ -149,7 +149,7 @@ def bench(particles: int = 20000, off: str = "", threads: int | None = None, sim
             "step_ms": 1e3 * wall / taken, "particle_steps_per_s": n * taken / wall,
             "threads": numba.get_num_threads(), "threading_layer": numba.threading_layer(), "contended": contended,
             "tuned": solver.tuner is not None and len(solver.tuner.ladder) > 1,
-            "steps_by_threads": dict(solver.tuner.steps_at) if solver.tuner else {numba.get_num_threads(): taken},
+            "steps_by_threads": dict(solver.tuner.steps_at) if solver.tuner else {numba.get_num_threads(): solver.steps},
             "peak_rss_bytes": peak_rss_bytes(), "baseline_rss_bytes": baseline}
 
 
@@ -184,10 +184,10 @@ def describe(r: dict) -> str:
             lines.append(f"  {s['effect']:>11}: {100 * s['share']:5.1f} % of the step{also}")
         return "\n".join(lines)
     beside = ", beside one busy process" if r.get("contended") else ""
-    fewer = {int(k): v for k, v in r.get("steps_by_threads", {}).items() if int(k) < r["threads"]}
     if r.get("tuned"):
-        beside += (f" (tuned: {sum(fewer.values())} of {sum(int(v) for v in r['steps_by_threads'].values())} "
-                   "steps, warm-up included, on fewer)")
+        by = {int(k): v for k, v in r["steps_by_threads"].items()}
+        fewer = sum(v for k, v in by.items() if k < r["threads"])
+        beside += f" (tuned: {fewer} of {sum(by.values())} steps, warm-up included, on fewer)"
     return (f"{what}, {r['particles']} particles, effects {', '.join(r['effects']) or 'none'}: "
             f"{r['steps']} steps in {r['wall_s']:.2f} s on {r['threads']} thread(s){beside} = "
             f"{r['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s "

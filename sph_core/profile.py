@@ -125,7 +125,8 @@ def profile_steps(solver, steps: int) -> dict:
 
 
 def describe_profile(r: dict) -> str:
-    lines = [f"{r['particles']} particles, {r['steps']} steps: {r['step_ms']:.2f} ms a step",
+    beside = ", beside one busy process" if r.get("contended") else ""
+    lines = [f"{r['particles']} particles, {r['steps']} steps{beside}: {r['step_ms']:.2f} ms a step",
              f"{'pass':>20} {'calls':>6} {'ms/step':>8} {'share':>6}  what"]
     for row in r["passes"]:
         lines.append(f"{row['pass']:>20} {row['calls_per_step']:6.1f} {row['ms_per_step']:8.3f} "
