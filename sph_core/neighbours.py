@@ -6,10 +6,11 @@ a row of cells along x is one contiguous range of `order`: a neighbour sweep vis
 in 2D and 9 in 3D, each clipped to the cells along x that the circle (sphere) of radius h
 around the particle reaches, and skips rows it misses: with split 4 it tests 0.71 of the
 candidates of whole cells of h (2D and 3D dam breaks), in as many rows and the same memory
-order (finer cells across as well cost more rows and locality: docs/performance.md). The solver puts the particle arrays themselves in that order every few steps
-(for memory locality); the sweep reads cells through `order` either way. Keys are clamped to
-the grid, so a particle outside the domain still gets a valid (edge) cell, edge rows reach
-out to infinity, and the distance test stays exact.
+order (finer cells across as well cost more rows and locality: docs/performance.md). The
+solver puts the particle arrays themselves in that order every few steps (for memory
+locality); the sweep reads cells through `order` either way. Keys are clamped to the grid,
+so a particle outside the domain still gets a valid (edge) cell, edge rows reach out to
+infinity, and the distance test stays exact.
 
 The physics passes do not sweep cells: fill_pairs turns one sweep into a neighbour list
 per particle (int32 indices), which every pass of the step then reads. NeighbourLists keeps

@@ -3,8 +3,9 @@
 A parallel region of numba's default `omp` layer waits for its slowest thread: beside one busy
 process a 2,000-particle dam break ran 70x slower on 2 threads than on 1 (a thread that lost its
 core stalls every region of the step). The `tbb` layer (pip's `tbb`, its library loaded by path)
-holds up better under load but was 10-15 % slower here on a quiet machine, `workqueue` and
-OMP_WAIT_POLICY=passive slower still on small scenes (measurements: docs/performance.md).
+holds up better under load but stays slower than 1 thread on small scenes and was 15-25 %
+slower than `omp` on a quiet machine in 3 of 4 rounds; OMP_WAIT_POLICY=passive halves small
+scenes on a quiet machine (measurements: docs/performance.md).
 
 So the solver keeps numba's layer and tunes its thread count: it times its steps and now and
 then a few at the next count down (or back up), keeping whichever ran faster. Results do not
