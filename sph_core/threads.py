@@ -41,17 +41,38 @@ def layer_note() -> str:
 
 
 def tuning_on() -> bool:
-    return os.environ.get(TUNE_ENV, "1") != "0"
+    """KOLK_TUNE_THREADS: 1 (or unset) tunes, 0 keeps the count; anything else is refused."""
+    from sph_core.schema import UsageError
+
+    value = os.environ.get(TUNE_ENV, "1").strip()
+    if value not in ("0", "1"):
+        raise UsageError(f"environment variable {TUNE_ENV} = {value!r}: expected 0 (fixed thread count) or 1 (tuned)")
+    return value == "1"
 
 
-def typical(times: list[float]) -> float:
-    """Mean step time without the slowest step: one step the system delayed does not decide,
-    steps that stall often (a thread without its core) do."""
-    return (sum(times) - max(times)) / (len(times) - 1)
+class Window:
+    """Step times, their total kept as they come and go (no sum over the window a step)."""
 
+    def __init__(self) -> None:
+        self.times: deque[float] = deque()
+        self.total = 0.0
 
-def full(times) -> bool:
-    return len(times) >= MIN_STEPS and sum(times) >= WINDOW_S
+    def add(self, seconds: float) -> None:
+        self.times.append(seconds)
+        self.total += seconds
+
+    def trim(self) -> None:
+        """Drop the oldest steps while the rest still make a full window."""
+        while len(self.times) > MIN_STEPS and self.total - self.times[0] >= WINDOW_S:
+            self.total -= self.times.popleft()
+
+    def full(self) -> bool:
+        return len(self.times) >= MIN_STEPS and self.total >= WINDOW_S
+
+    def typical(self) -> float:
+        """Mean step time without the slowest step: one step the system delayed does not decide,
+        steps that stall often (a thread without its core) do."""
+        return (self.total - max(self.times)) / (len(self.times) - 1)
 
 
 class ThreadTuner:
@@ -71,8 +92,8 @@ class ThreadTuner:
         self.clock = clock
         self.wait = FIRST_WAIT_S
         self.next_probe = clock()
-        self.recent: deque[float] = deque()  # step times at the current count, the latest window
-        self.probe: tuple[int, list[float]] | None = None  # (level, step times) while probing
+        self.recent = Window()  # step times at the current count, the latest window
+        self.probe: tuple[int, Window, float] | None = None  # (level, its steps, current typical) while probing
         self.probes = 0
         self.steps_at: dict[int, int] = {}  # thread count -> steps run at it
 
@@ -86,22 +107,21 @@ class ThreadTuner:
         n = self.threads
         self.steps_at[n] = self.steps_at.get(n, 0) + 1
         if self.probe is None:
-            self.recent.append(seconds)
-            while len(self.recent) > MIN_STEPS and sum(self.recent) - self.recent[0] >= WINDOW_S:
-                self.recent.popleft()
-            if len(self.ladder) > 1 and full(self.recent) and self.clock() >= self.next_probe:
-                self.probe = (self._candidate(), [])
+            self.recent.add(seconds)
+            self.recent.trim()
+            if len(self.ladder) > 1 and self.recent.full() and self.clock() >= self.next_probe:
+                self.probe = (self._candidate(), Window(), self.recent.typical())
                 self.probes += 1
             return
-        level, times = self.probe
-        times.append(seconds)
-        usual = typical(self.recent)
-        hopeless = (sum(times) >= HOPELESS * len(times) * usual) and (len(times) >= 2 or times[0] >= 2 * HOPELESS * usual)
-        if not (hopeless or full(times)):
+        level, times, usual = self.probe
+        times.add(seconds)
+        n = len(times.times)
+        hopeless = times.total >= HOPELESS * n * usual and (n >= 2 or seconds >= 2 * HOPELESS * usual)
+        if not (hopeless or times.full()):
             return
         self.probe = None
-        if not hopeless and typical(times) < (1.0 - GAIN) * typical(self.recent):
-            self.level, self.recent, self.wait = level, deque(times), FIRST_WAIT_S  # soon back, if noise won
+        if not hopeless and times.typical() < (1.0 - GAIN) * usual:
+            self.level, self.recent, self.wait = level, times, FIRST_WAIT_S  # soon back, if noise won
         else:
             self.wait = min(2.0 * self.wait, MAX_WAIT_S)
         self.next_probe = self.clock() + self.wait

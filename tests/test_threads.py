@@ -96,3 +96,14 @@ def test_switching_the_thread_count_every_step_leaves_the_run_bit_for_bit_as_it_
         assert np.array_equal(a, b)
     assert not np.array_equal(runs[0][0], Solver(scene_from_dict(dambreak_dict(
         0.01, {"gravity": {}, "viscosity": {}, "xsph": {}}))).particles.pos)  # they did move
+
+
+def test_a_bad_kolk_tune_threads_is_one_line(monkeypatch):
+    from sph_core.schema import UsageError
+    from sph_core.threads import tuning_on
+
+    monkeypatch.setenv("KOLK_TUNE_THREADS", "off")
+    with pytest.raises(UsageError, match="KOLK_TUNE_THREADS = 'off': expected 0"):
+        tuning_on()
+    monkeypatch.setenv("KOLK_TUNE_THREADS", "0")
+    assert tuning_on() is False
