@@ -128,9 +128,9 @@ class Component(ABC):
         writes a checkpoint after each macro step in which this grew."""
         return 0
 
-    def particle_stats(self) -> dict[str, int] | None:
-        """{"particles", "steps", "removed"} of a particle solver behind the component, for the
-        run summary; None for a component without particles."""
+    def particle_stats(self) -> dict | None:
+        """{"particles", "steps", "removed", "steps_by_threads"} of a particle solver behind the component,
+        for the run summary; None for a component without particles."""
         return None
 
     # helpers shared by implementations

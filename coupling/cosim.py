@@ -328,5 +328,8 @@ def run_cosim(cosim: CoSim, out: str | Path | None = None, progress: bool = Fals
             atomic_write_json(Path(out) / "run.json", summary)
             log.info("%s: %d macro steps to t = %.6g s in %.2f s, peak memory %.0f MB", summary["status"],
                      summary["macro_steps"], summary["sim_time"], summary["wall_s"], summary["peak_rss_bytes"] / 1e6)
+            for x in stats:
+                if x["steps_by_threads"]:
+                    log.info("SPH steps at each thread count (this run): %s", x["steps_by_threads"])
             log.close()
     return record.arrays()

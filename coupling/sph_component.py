@@ -64,9 +64,10 @@ class SPHComponent(Component):
         """Current time [s]: the solver's."""
         return self.solver.t
 
-    def particle_stats(self) -> dict[str, int]:
+    def particle_stats(self) -> dict:
         s = self.solver
-        return {"particles": s.particles.n, "steps": s.steps, "removed": s.removed}
+        return {"particles": s.particles.n, "steps": s.steps, "removed": s.removed,
+                "steps_by_threads": dict(s.tuner.steps_at) if s.tuner else {}}
 
     def set_output(self, folder: Path) -> None:
         self._writer = RunWriter(folder, self.solver.scene.name)
