@@ -330,14 +330,23 @@ class NeighbourLists:
         self.fluid_before = None  # movable particles before each sorted slot (fluid_prefix)
         self.spread = np.zeros(0, np.int32)  # the pair passes' loop order (spread_order)
         self.scratch: dict = {}  # spare gather buffers, by (dtype, shape)
+        self.owned = None  # on one of several MPI ranks: lists only for particles [0, owned)
 
     def update(self, particles, steps: int, fields) -> None:
         """After the particles moved: keys, sort and lists, unless the skin still covers them;
         every REORDER_EVERY steps the particle arrays and `fields` put in cell order."""
-        p, g = particles, self.grid
+        p = particles
         if self.skin > 0.0:
             if self.pos_built.shape[0] == p.n and max_displacement(p.pos, self.pos_built) <= 0.5 * self.skin:
                 return
+        self.sort(p, steps, fields)
+        self.find_pairs(p)
+
+    def sort(self, particles, steps: int, fields) -> None:
+        """Keys and the counting sort; every REORDER_EVERY steps (rebuilds with a skin: that many
+        steps after the last reordering) the particle arrays and `fields` put in cell order."""
+        p, g = particles, self.grid
+        if self.skin > 0.0:
             due = steps - self.last_reorder >= REORDER_EVERY  # rebuilds are steps apart
         else:
             due = steps % REORDER_EVERY == 0
@@ -347,7 +356,6 @@ class NeighbourLists:
             self.reorder(particles, fields)
             self.order[:] = np.arange(p.n)  # the arrays are in cell order now
             self.last_reorder = steps
-        self.find_pairs(particles)
 
     def find_pairs(self, particles, pos=None) -> None:
         """Lists at the current positions (or at `pos`: the ones a restored run was using): one
@@ -359,10 +367,11 @@ class NeighbourLists:
                 self.pos_built = np.empty_like(p.pos)
             self.pos_built[:] = p.pos  # into the same buffer at every rebuild
         pos = p.pos if pos is None else pos
-        if self.spread.size != p.n:  # the first search, or particles were removed
+        listed = p.n if self.owned is None else self.owned
+        if self.spread.size != listed or self.pair_start.size != p.n + 1:  # the first search, or n changed
             self.pair_start = np.zeros(p.n + 1, np.int64)
-            self.spread = np.zeros(p.n, np.int32)
-            spread_order(p.n, self.spread)
+            self.spread = np.zeros(listed, np.int32)
+            spread_order(listed, self.spread)
             self.fluid_before = np.zeros(p.n + 1, np.int32) if self.walls_fluid_only else None
         if self.pair_count.size != p.n:
             self.pair_count = np.zeros(p.n, np.int32)

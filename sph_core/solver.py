@@ -35,6 +35,13 @@ class SimulationError(RuntimeError):
     """The state became non-finite or its time step collapsed; outputs written so far are kept."""
 
 
+class OwnedRows:
+    """The first n rows of a particle set's arrays (a rank's owned particles)."""
+
+    def __init__(self, p, n: int):
+        self.pos, self.mass, self.group = p.pos[:n], p.mass[:n], p.group[:n]
+
+
 class Solver:
     """Weakly compressible SPH (seed sec. 2) for one scene.
 
@@ -42,7 +49,8 @@ class Solver:
     step() advances by one adaptive time step (eq. 17); advance_to() lands on a time;
     save_state / restore_state give back exactly where it was."""
 
-    def __init__(self, scene: Scene):
+    def __init__(self, scene: Scene, comm=None):
+        """comm: an MPI communicator of several ranks to share the scene over (sph_core.distributed)."""
         self.scene = scene
         self.dim = scene.dim
         self.h = scene.support * scene.dx
@@ -80,7 +88,13 @@ class Solver:
         self.steps = 0
         self.first_dt = None  # the first step of eq. 17 this solver took [s], for DT_COLLAPSE
         self.tuner = ThreadTuner(numba.get_num_threads()) if tuning_on() else None  # sph_core.threads
-        nb.update(p, self.steps, self.fields)
+        self.halo = None  # sph_core.distributed.halo: this rank's owned particles and ghosts
+        if comm is not None:
+            from sph_core.distributed.halo import Halo
+
+            self.halo = Halo(comm, self)
+            self.walls.place(p)
+        self._update_lists()
         self._rates()
         self._acceleration()
 
@@ -154,38 +168,64 @@ class Solver:
         self.fields.keep(keep)
         self.neighbours.keep(keep)
 
+    def _update_lists(self) -> None:
+        """After the drift: escaped particles out, then the neighbour lists (on several ranks
+        also migration and ghosts)."""
+        if self.halo is not None:
+            self.halo.update(self, self.steps)
+        else:
+            self._remove_escaped()
+            self.neighbours.update(self.particles, self.steps, self.fields)
+
+    def _refresh(self, *names) -> None:
+        """On several ranks: the ghosts' copies of these arrays from their owners."""
+        if self.halo is not None:
+            self.halo.refresh(self, names)
+
     def _rates(self) -> None:
         """drho/dt (eq. 2), XSPH (eq. 13) and strain rate (eq. 7) at the current state."""
         parts, lists, out = self.arrays(), self.pair_lists(), self.fields.bundle()
         vel_visc = parts.vel
         if self.no_slip:
             no_slip_pass(parts, lists, self.kernel, self.walls.motion(), out)
+            self._refresh("vel_visc")
             vel_visc = out.vel_visc
         fx = self.fx
         rates_pass(parts, lists, self.kernel, fx.xsph, fx.density_diffusion, fx.viscosity, fx.suspension,
                    self.walls_from_fluid, vel_visc, out)
         if self.no_slip:
+            self._refresh("strain")
             wall_strain_pass(parts, lists, self.kernel, out)
 
     def _acceleration(self) -> None:
         """Pressure, stresses and the eq. 3 acceleration at the current state."""
         parts, lists, out, kern, fx = self.arrays(), self.pair_lists(), self.fields.bundle(), self.kernel, self.fx
         stress_pass(parts, self.eos, fx.viscosity, fx.turbulence, fx.soil, fx.suspension, out)
+        self._refresh("p", "p_rho2", "tau_rho2", "mu_eff")
         if self.generalised_walls:
             wall_pressure_pass(parts, lists, kern, self.eos, fx.gravity, self.walls.motion(), self.fluid_walls,
                                fx.viscosity, out)
+            self._refresh("rho", "mass", "p", "p_rho2", "tau_rho2", "mu_eff")
         if fx.gradient_correction is not None:
             correction_pass(parts, lists, kern, fx.gradient_correction, out)
+            self._refresh("corr")
         stress = None
         if self.extrapolated_stress:
             stress_gradient_pass(parts, lists, kern, out)
+            self._refresh("stress_grad")
             stress = ExtrapolatedWallStress(out.stress_grad)
         momentum_pass(parts, lists, kern, fx.gravity, fx.gradient_correction, fx.viscosity, stress, self.repulsion,
                       out)
 
+    def owned(self) -> int:
+        """How many of the particle arrays' rows this rank owns (all of them on one rank)."""
+        return self.particles.n if self.halo is None else self.halo.n_own
+
     def stable_dt(self) -> float:
-        p, f = self.particles, self.fields
-        return stable_dt(f.acc, f.mu_eff, p.rho, p.movable, self.h, self.eos.c, self.fx.viscosity is not None)
+        p, f, n = self.particles, self.fields, self.owned()
+        mu = f.mu_eff[:n] if f.mu_eff.size else f.mu_eff
+        dt = stable_dt(f.acc[:n], mu, p.rho[:n], p.movable[:n], self.h, self.eos.c, self.fx.viscosity is not None)
+        return dt if self.halo is None else self.halo.min(dt)
 
     def step(self, dt: float | None = None) -> float:
         """One kick-drift-kick step (sec. 2.7, see integrator.py), of the eq. 17 size
@@ -210,19 +250,20 @@ class Solver:
         if walls.moving.any():
             walls.set_velocities(self.t + 0.5 * dt)
             walls.place(p)
+        self._refresh("vel")
         self._rates()
         drift(p.pos, p.vel, p.rho, f.drho, f.xsph_dv, p.movable, p.mat, self.eos.rho0, dt, fx.xsph)
         if walls.moving.any():
             walls.move(dt)
             walls.place(p)
-        self._remove_escaped()
-        self.neighbours.update(p, self.steps, f)
+        self._update_lists()
         # acc is dead until _acceleration: the shift's buffer. The shift (at most 0.1 dx) is not
         # sorted again: a pair it brings within h is missed for a step, in the kernel's last 0.2 dx
         if fx.shifting is not None:
             shift_pass(self.arrays(), f.vel_visc if self.no_slip else p.vel, self.pair_lists(), self.kernel,
                        fx.shifting, dt, f.acc, f.shift_dv)
             apply_shift(p.pos, p.vel, f.acc, f.shift_dv, p.movable)
+            self._refresh("pos", "vel")
         self._acceleration()
         kick(p.vel, f.acc, p.movable, dt)
         if fx.damping is not None:
@@ -261,8 +302,10 @@ class Solver:
 
     def collapse(self, dt: float) -> str:
         """What a collapsed time step of eq. 17 says."""
-        p = self.particles
-        speed = float(np.sqrt((p.vel[p.movable] ** 2).sum(axis=1)).max()) if p.movable.any() else 0.0
+        p, n = self.particles, self.owned()
+        fluid = p.movable[:n]
+        speed = float(np.sqrt((p.vel[:n][fluid] ** 2).sum(axis=1)).max()) if fluid.any() else 0.0
+        speed = speed if self.halo is None else self.halo.max(speed)
         return (f"{self.scene.source}: the time step of eq. 17 collapsed to {dt:.3g} s at t = {self.t:.6g} s, "
                 f"step {self.steps} (the first was {self.first_dt:.3g} s; fastest particle {speed:.3g} m/s): "
                 "the run is blowing up")
@@ -270,9 +313,10 @@ class Solver:
     # --- read-outs ----------------------------------------------------------------
     def non_finite(self) -> int:
         """How many particles have a non-finite position, velocity or density."""
-        p = self.particles
-        ok = np.isfinite(p.pos).all(axis=1) & np.isfinite(p.vel).all(axis=1) & np.isfinite(p.rho)
-        return int(ok.size - np.count_nonzero(ok))
+        p, n = self.particles, self.owned()
+        ok = np.isfinite(p.pos[:n]).all(axis=1) & np.isfinite(p.vel[:n]).all(axis=1) & np.isfinite(p.rho[:n])
+        bad = int(ok.size - np.count_nonzero(ok))
+        return bad if self.halo is None else self.halo.sum(bad)
 
     def pressure(self) -> np.ndarray:
         """Pressure at the kick time (eq. 10 from rho)."""
@@ -291,4 +335,7 @@ class Solver:
 
     def group_forces(self):
         """(force, moment) per wall group, (groups, 3) each, from want_force() groups."""
-        return self.walls.forces(self.fields.acc, self.particles)
+        if self.halo is None:
+            return self.walls.forces(self.fields.acc, self.particles)
+        n = self.owned()
+        return tuple(self.halo.sum(a) for a in self.walls.forces(self.fields.acc[:n], OwnedRows(self.particles, n)))

@@ -1,0 +1,103 @@
+"""Run under mpiexec by tests/test_distributed.py: each named case stepped on one rank (rank 0
+alone) and on all ranks together; prints one JSON line per case from rank 0 with the largest
+differences of the two, particle by particle (by id).
+
+    mpiexec -n 2 python tests/mpi_cases.py STEPS CASE [CASE ...]
+"""
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from sph_core import cases
+from sph_core.distributed import world
+from sph_core.distributed.gather import GatheredSolver
+from sph_core.scene import load_scene, scene_from_dict
+from sph_core.solver import Solver
+
+ROOT = Path(__file__).resolve().parents[1]
+WATER = {"gravity": {}, "viscosity": {}, "xsph": {}}
+
+
+def harbour(solver):
+    solver.set_source_speed("tunnel", 8.8)
+    solver.set_group_motion("hull", velocity=np.array([0.5, 0.0]))
+
+
+def flap(solver):
+    solver.set_group_motion("flap", omega=0.3)
+
+
+CASES = {  # name -> (scene, set-up before stepping)
+    "dambreak2d": (lambda: load_scene(ROOT / "scenes/dambreak_2d.toml"), None),
+    "skin": (lambda: load_scene(ROOT / "scenes/dambreak_2d.toml", [("scene.skin", 0.2)]), None),
+    "louvain": (lambda: scene_from_dict({**cases.louvain_dict(0.02, {e: {} for e in cases.LOUVAIN_EFFECTS})},
+                                        "louvain"), None),
+    "dambreak3d": (lambda: scene_from_dict(cases.dambreak3d_dict(0.0114, WATER), "dambreak3d"), None),
+    "harbour": (lambda: load_scene(ROOT / "scenes/unberthing/harbour_2d.toml", [("scene.dx", 0.8)]), harbour),
+    "wavetank": (lambda: load_scene(ROOT / "scenes/wave_tank/tank.toml", [("scene.dx", 0.1)]), flap),
+}
+
+
+def state(solver):
+    p = solver.particles
+    o = np.argsort(p.ids)
+    return {"ids": p.ids[o], "pos": p.pos[o], "vel": p.vel[o], "rho": p.rho[o], "t": solver.t}
+
+
+def forces(solver):
+    return np.asarray(solver.group_forces()[0]) if solver.groups else np.zeros((0, 3))
+
+
+def run(name: str, steps: int, comm):
+    make, setup = CASES[name]
+    scene = make()
+    serial = None
+    if comm.rank == 0:
+        s = Solver(scene)
+        for g in s.groups:
+            s.want_force(g)
+        if setup:
+            setup(s)
+        for _ in range(steps):
+            s.step()
+        serial = (state(s), forces(s))
+    comm.Barrier()
+    d = Solver(scene, comm)
+    for g in d.groups:
+        d.want_force(g)
+    if setup:
+        setup(d)
+    for _ in range(steps):
+        d.step()
+    f = forces(d)
+    g = GatheredSolver(d)
+    if comm.rank != 0:
+        return
+    ref, f_ref = serial
+    got = state(g)
+    out = {"case": name, "ranks": comm.size, "particles": int(ref["ids"].size), "steps": steps,
+           "same_ids": bool(np.array_equal(ref["ids"], got["ids"])), "dt_same": ref["t"] == got["t"],
+           "t": ref["t"], "t_ranks": got["t"],
+           "ghosts": d.particles.n - d.halo.n_own, "owned": d.halo.n_own}
+    if out["same_ids"]:
+        out["pos"] = float(np.abs(ref["pos"] - got["pos"]).max())
+        out["vel"] = float(np.abs(ref["vel"] - got["vel"]).max())
+        out["rho_rel"] = float((np.abs(ref["rho"] - got["rho"]) / ref["rho"]).max())
+    scale = float(np.abs(f_ref).max()) if f_ref.size else 0.0
+    out["force_rel"] = float(np.abs(f - f_ref).max() / scale) if scale > 0 else 0.0
+    print(json.dumps(out), flush=True)
+
+
+def main():
+    comm = world()
+    if comm is None:
+        sys.exit("run under mpiexec with 2 or more ranks")
+    steps = int(sys.argv[1])
+    for name in sys.argv[2:]:
+        run(name, steps, comm)
+
+
+if __name__ == "__main__":
+    main()
