@@ -23,7 +23,12 @@ def _emit_json(obj) -> None:
 
 
 def print_result(args, result: dict, describe) -> int:
-    """The command's figures: one JSON line with --json, else describe(result)."""
+    """The command's figures: one JSON line with --json, else describe(result) (on several MPI
+    ranks: from rank 0)."""
+    from sph_core.distributed import launched_rank
+
+    if launched_rank() != 0:
+        return 0
     if args.json:
         _emit_json(result)
     else:
@@ -251,30 +256,44 @@ def main(argv=None) -> int:
         warnings.formatwarning = lambda message, *_args, **_kw: f"kolk: warning: {' '.join(str(message).split())}\n"
     argv = [a for a in argv if a != "--debug"]
     args = parser().parse_args(argv)
+    from sph_core.distributed import launched_rank, launched_size
+
+    rank = launched_rank()
+    say = (lambda line: print(line, file=sys.stderr)) if rank == 0 else (lambda line: None)
     try:
+        if launched_size() > 1 and args.handler is not cmd_run:
+            raise UsageError(f"kolk {argv[0] if argv else ''}: runs on one process; only `kolk run` shares a scene "
+                             f"over the {launched_size()} MPI ranks it was started on")
         return args.handler(args)
     except Interrupted as e:
         words = ["kolk", *(a for a in argv if a != "--overwrite")]
         words += [] if args.resume else ["--resume"]
         words += [] if args.out else ["--out", str(e.out)]
         if e.checkpoint:
-            print(f"kolk: {e}; checkpoint written; go on with: {shlex.join(words)}", file=sys.stderr)
+            say(f"kolk: {e}; checkpoint written; go on with: {shlex.join(words)}")
         else:
-            print(f"kolk: {e}; no checkpoint (a component cannot write one): the run cannot go on", file=sys.stderr)
-        if args.json:
+            say(f"kolk: {e}; no checkpoint (a component cannot write one): the run cannot go on")
+        if args.json and rank == 0:
             _emit_json(json.loads((Path(e.out) / "run.json").read_text()))
         return e.exit_code
     except KeyboardInterrupt:
         from sph_core import interrupt
 
-        print("kolk: stopped at once (a second interrupt); --resume goes on from the latest checkpoint"
-              if interrupt.FIRED is not None else "kolk: interrupted", file=sys.stderr)
+        say("kolk: stopped at once (a second interrupt); --resume goes on from the latest checkpoint"
+            if interrupt.FIRED is not None else "kolk: interrupted")
         return 130
     except Exception as e:
         if debug:
             raise
+        from sph_core.distributed.ranks import collective_error
+
         line, code = error_line(args, e)
-        print(f"kolk: {line}", file=sys.stderr)
+        if launched_size() > 1 and not collective_error(e):  # this rank alone: say so and end the others
+            print(f"kolk: rank {rank}: {line}", file=sys.stderr, flush=True)
+            from sph_core.distributed import abort
+
+            abort(code)
+        say(f"kolk: {line}")
         return code
 
 

@@ -189,17 +189,26 @@ def execute(run: Prepared, args, stop, on_progress=None) -> dict:
     are built (a scene that fails to build leaves them); return run.json's summary."""
     if run.coupled:
         from coupling.cosim import cosim_from_dict, run_cosim
+        from sph_core.distributed import launched_size
+
+        if launched_size() > 1:
+            raise UsageError(f"{args.scene}: a coupled scene runs on one process for now; start it without mpiexec")
 
         cosim = cosim_from_dict(run.scene, str(args.scene), args.scene.parent)
         clear_out(args, run.out, tuple(cosim.components))
         run_cosim(cosim, out=run.out, progress=not args.quiet, max_steps=args.steps, resume=args.resume,
                   checkpoint_every=args.checkpoint_every, stop=stop, on_progress=on_progress)
         return json.loads((Path(run.out) / "run.json").read_text())  # written by run_cosim
+    from sph_core.distributed import world
     from sph_core.run import run_scene
     from sph_core.solver import Solver
 
-    solver = Solver(run.scene)
-    clear_out(args, run.out)
+    comm = world()
+    solver = Solver(run.scene, comm)
+    if comm is None or comm.rank == 0:
+        clear_out(args, run.out)
+    if comm is not None:
+        comm.Barrier()  # the folder cleared before any rank reads or writes it
     return run_scene(run.scene, run.out, solver=solver, max_steps=args.steps, progress=not args.quiet, resume=args.resume,
                      checkpoint_every=args.checkpoint_every, stop=stop, on_progress=on_progress)
 
@@ -216,7 +225,11 @@ def describe_run(summary: dict) -> str:
 def cmd_run(args) -> int:
     from coupling.cli import print_result
 
+    from sph_core.distributed import launched_size
+
     run = prepare(args)
+    if args.dry_run and launched_size() > 1:
+        raise UsageError(f"{args.scene}: --dry-run estimates on one process: give it without mpiexec")
     if args.dry_run:
         return dry_run(args, run.total, max((x.dim for x in run.scenes), default=2))
     with StopRequest() as stop:

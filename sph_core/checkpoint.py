@@ -105,9 +105,11 @@ def subtree(tree: dict, prefix: str) -> dict:
     return {k[n:]: v for k, v in tree.items() if k.startswith(prefix + "/")}
 
 
-def solver_tree(solver) -> dict:
-    """The solver's state (save_state) and its scene's fingerprint, for write_tree."""
-    return {"scene": fingerprint(solver.scene), **solver.save_state()}
+def solver_tree(solver) -> dict | None:
+    """The solver's state (save_state) and its scene's fingerprint, for write_tree (None on MPI
+    ranks other than 0, which hand their particles to rank 0)."""
+    state = solver.save_state()
+    return None if state is None else {"scene": fingerprint(solver.scene), **state}
 
 
 def restore_solver(solver, tree: dict, path: Path) -> None:
@@ -125,7 +127,10 @@ def restore_solver(solver, tree: dict, path: Path) -> None:
 def write_checkpoint(path: Path, solver, records: dict) -> None:
     """The solver's state and `records` (name -> numbers; a name may hold "/") to `path`,
     atomically."""
-    tree = {f"state/{k}": v for k, v in solver_tree(solver).items()}
+    state = solver_tree(solver)
+    if state is None:
+        return
+    tree = {f"state/{k}": v for k, v in state.items()}
     tree.update({f"records/{k}": np.asarray(v, dtype=float) for k, v in records.items()})
     write_tree(path, tree)
 

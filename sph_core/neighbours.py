@@ -342,11 +342,14 @@ class NeighbourLists:
         self.sort(p, steps, fields)
         self.find_pairs(p)
 
-    def sort(self, particles, steps: int, fields) -> None:
+    def sort(self, particles, steps: int, fields, may_reorder: bool = True) -> None:
         """Keys and the counting sort; every REORDER_EVERY steps (rebuilds with a skin: that many
-        steps after the last reordering) the particle arrays and `fields` put in cell order."""
+        steps after the last reordering) the particle arrays and `fields` put in cell order
+        (not with may_reorder False: the sort's buffers, effects.SORT_BUFFERS, are live)."""
         p, g = particles, self.grid
-        if self.skin > 0.0:
+        if not may_reorder:
+            due = False
+        elif self.skin > 0.0:
             due = steps - self.last_reorder >= REORDER_EVERY  # rebuilds are steps apart
         else:
             due = steps % REORDER_EVERY == 0
@@ -442,5 +445,10 @@ class NeighbourLists:
             if name in state:
                 setattr(self, name, state[name].copy())
         self.last_reorder = state.get("last_reorder", steps)
+        if "keys" not in state:  # a checkpoint of several MPI ranks holds no lists: sort afresh
+            g, n = self.grid, particles.n
+            self.keys, self.order = np.zeros(n, np.int32), np.zeros(n, np.int32)
+            cell_keys(particles.pos, g.origin, g.cell, g.split, g.nx, g.ny, g.nz, self.keys)
+            counting_sort(self.keys, self.n_cells, self.order, self.cell_start)
         restored = self.skin > 0.0 and self.pos_built.shape[0] == particles.n
         self.find_pairs(particles, self.pos_built if restored else None)

@@ -120,7 +120,10 @@ class Solver:
 
     # --- state ------------------------------------------------------------------
     def save_state(self) -> dict:
-        """A copy of everything the next steps depend on, for restore_state."""
+        """A copy of everything the next steps depend on, for restore_state (on several ranks: the
+        whole set on rank 0, None on the others; collective)."""
+        if self.halo is not None:
+            return self.halo.gathered_state(self)
         p = self.particles
         state = {name: getattr(p, name).copy() for name in STATE}
         state |= self.fields.state() | self.neighbours.state() | self.walls.state()
@@ -130,6 +133,9 @@ class Solver:
         return state
 
     def restore_state(self, state: dict) -> None:
+        if self.halo is not None:
+            self.halo.restore(self, state)
+            return
         p = self.particles
         for name in STATE:
             setattr(p, name, state[name].copy())

@@ -14,6 +14,7 @@ from sph_core.schema import UsageError
 # set by the launchers of MPICH (hydra), Intel MPI, Open MPI and PMIx-based ones (srun): the size of
 # the job this process was started in
 SIZE_VARIABLES = ("PMI_SIZE", "OMPI_COMM_WORLD_SIZE", "PMIX_SIZE")
+RANK_VARIABLES = ("PMI_RANK", "OMPI_COMM_WORLD_RANK", "PMIX_RANK")
 
 
 def launched_size() -> int:
@@ -23,6 +24,23 @@ def launched_size() -> int:
         if value.isdigit():
             return int(value)
     return 1
+
+
+def launched_rank() -> int:
+    """This process's rank in the launcher's job (0 without a launcher)."""
+    for name in RANK_VARIABLES:
+        value = os.environ.get(name, "")
+        if value.isdigit():
+            return int(value)
+    return 0
+
+
+def abort(code: int) -> None:
+    """End every rank of the job at once (a rank that failed alone: the others would wait for it
+    for ever in their next exchange)."""
+    from mpi4py import MPI
+
+    MPI.COMM_WORLD.Abort(code)
 
 
 def world():

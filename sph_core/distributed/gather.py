@@ -49,7 +49,6 @@ class GatheredSolver:
             a = s.fields.arrays[name]
             fields[name] = gather_rows(self.comm, a[:n] if a.size else a)
         self.t, self.steps = s.t, s.steps
-        self.removed = s.halo.sum(s.removed)
         if not self.root:
             return
         order = np.argsort(got["ids"], kind="stable")

@@ -8,12 +8,16 @@ owned particles that left the box go to their new owner (migration), and the gho
 anew; between rebuilds (a skin) only their positions, velocities and densities are refreshed."""
 from __future__ import annotations
 
+import time
+
 import numpy as np
 from mpi4py import MPI
 from mpi4py.util.dtlib import from_numpy_dtype
 
 from sph_core.distributed.decompose import Boxes, rcb
 from sph_core.neighbours import cell_keys, counting_sort, max_displacement
+from sph_core.particles import STATE as PARTICLE_STATE
+from sph_core.physics.declare import CARRIED, KEPT
 
 WALL_WEIGHT = 0.3  # a wall particle's work against a fluid one's (walls list only the fluid)
 MOVED = ("pos", "vel", "rho")  # what changes between list rebuilds: refreshed at every step
@@ -47,7 +51,11 @@ class Halo:
         self.send = np.zeros(0, np.int64)  # owned rows sent as ghosts, grouped by destination
         self.counts = np.zeros(self.size, np.int64)
         self.recv_counts = np.zeros(self.size, np.int64)
-        self.bytes_sent = 0  # ghost-refresh bytes sent since the last reset
+        self.bytes_sent = {"refresh": 0, "rebuild": 0}  # bytes this rank sent to other ranks
+        self.migrated = 0  # particles that came to this rank from others
+        self.rebuilds = 0
+        self.exchange_s = 0.0  # seconds in halo exchanges
+        self.wait_s = 0.0  # seconds in global reductions
         p = solver.particles
         s = solver.scene
         mine = np.arange(p.n) % self.size == self.rank  # the full set is on every rank: a share each
@@ -98,6 +106,19 @@ class Halo:
         self._apply(solver, lambda a: a[keep])
 
     # --- exchanges -------------------------------------------------------------------
+    @property
+    def ghosts(self) -> int:
+        return int(self.recv_counts.sum())
+
+    def _exchange(self, a, send, counts, recv_counts, kind="refresh"):
+        """exchange(), timed, its bytes counted under kind ("refresh": ghost fields within a
+        step; "rebuild": migration and new ghosts)."""
+        t0 = time.perf_counter()
+        out = exchange(self.comm, a, send, counts, recv_counts)
+        self.exchange_s += time.perf_counter() - t0
+        self.bytes_sent[kind] += int(send.size) * (a[0].nbytes if a.shape[0] else 0)
+        return out
+
     def refresh(self, solver, names) -> None:
         """Ghost rows of the named arrays (particle state or fields) from their owners."""
         p, f = solver.particles, solver.fields
@@ -106,20 +127,22 @@ class Halo:
             a = self._get(owner, name)
             if a.shape[0] != p.n or not a.size:
                 continue
-            a[self.n_own:] = exchange(self.comm, a[: self.n_own], self.send, self.counts, self.recv_counts)
-            self.bytes_sent += self.send.size * a[0].nbytes
+            a[self.n_own:] = self._exchange(a[: self.n_own], self.send, self.counts, self.recv_counts)
 
-    def rebuild(self, solver, steps: int) -> None:
+    def rebuild(self, solver, steps: int, may_reorder: bool = True) -> None:
         """Drop the ghosts, take out escaped particles, migrate, sort the owned particles (and
-        reorder them every REORDER_EVERY steps), choose the ghosts and build the lists."""
+        reorder them every REORDER_EVERY steps unless may_reorder is False), choose the ghosts
+        and build the lists."""
         nb = solver.neighbours
-        self._keep(solver, np.arange(solver.particles.n) < self.n_own)
+        self.rebuilds += 1
+        n_own = self.n_own
+        self._apply(solver, lambda a: a[:n_own])  # views: the ghosts' rows go with the next copy
         solver._remove_escaped()
         self._migrate(solver)
         p = solver.particles
         self.n_own = p.n
         nb.owned = None
-        nb.sort(p, steps, solver.fields)
+        nb.sort(p, steps, solver.fields, may_reorder)
         self._add_ghosts(solver)
         g = nb.grid
         cell_keys(p.pos, g.origin, g.cell, g.split, g.nx, g.ny, g.nz, nb.keys)
@@ -148,14 +171,21 @@ class Halo:
             self.rebuild(solver, steps)
 
     def _migrate(self, solver) -> None:
+        """Owned particles outside this rank's box to the ranks whose boxes hold them."""
         p = solver.particles
         dest = self.boxes.owner(p.pos)
         dest[dest < 0] = self.rank  # a non-finite position stays: the run's check reports it
-        order = np.argsort(dest, kind="stable")
-        counts = np.bincount(dest, minlength=self.size).astype(np.int64)
+        leave = np.flatnonzero(dest != self.rank)
+        leave = leave[np.argsort(dest[leave], kind="stable")]
+        counts = np.bincount(dest[leave], minlength=self.size).astype(np.int64)
         recv = np.empty(self.size, np.int64)
         self.comm.Alltoall(counts, recv)
-        self._apply(solver, lambda a: exchange(self.comm, a, order, counts, recv))
+        self.migrated += int(recv.sum())
+        if not (leave.size or recv.sum()):
+            return
+        stay = np.ones(p.n, bool)
+        stay[leave] = False
+        self._apply(solver, lambda a: np.concatenate((a[stay], self._exchange(a, leave, counts, recv, "rebuild"))))
 
     def _add_ghosts(self, solver) -> None:
         p = solver.particles
@@ -171,15 +201,83 @@ class Halo:
         self.comm.Alltoall(counts, self.recv_counts)
         n_own = p.n
         self._apply(solver, lambda a: np.concatenate(
-            (a, exchange(self.comm, a, self.send, self.counts, self.recv_counts))))
+            (a, self._exchange(a, self.send, self.counts, self.recv_counts, "rebuild"))))
         solver.neighbours.pair_count[n_own:] = 0
 
+    # --- checkpoints ---------------------------------------------------------------------
+    def gathered_state(self, solver) -> dict | None:
+        """Solver.save_state of the whole set on rank 0, ordered by particle id, without the
+        neighbour lists (a restore builds them), so that any number of ranks can restore it;
+        None on the other ranks. Collective."""
+        from sph_core.distributed.gather import gather_rows
+
+        f = solver.fields
+        names = [(solver.particles, name) for name in PARTICLE_STATE]
+        names += [(f, name) for name in f.names(CARRIED, KEPT)] + [(solver.neighbours, "pair_count")]
+        got = {name: gather_rows(self.comm, self._get(owner, name)[: self.n_own]) for owner, name in names}
+        removed = self.sum(solver.removed)
+        if self.rank != 0:
+            return None
+        order = np.argsort(got["ids"], kind="stable")
+        state = {name: a[order] for name, a in got.items()}
+        state |= solver.walls.state()
+        state["source_speed"] = solver.jets.speed.copy()
+        state["t"], state["steps"], state["removed"] = solver.t, solver.steps, removed
+        state["last_reorder"] = solver.neighbours.last_reorder
+        return state
+
+    def restore(self, solver, state: dict) -> None:
+        """Solver.restore_state from a checkpoint of any number of ranks: the rows in this rank's
+        box, then ghosts and lists."""
+        p, f, nb = solver.particles, solver.fields, solver.neighbours
+        mine = self.boxes.owner(state["pos"]) == self.rank
+        for name in PARTICLE_STATE:
+            setattr(p, name, state[name][mine].copy())
+        for name in f.names(CARRIED, KEPT):
+            if name in state:
+                f.set(name, state[name][mine].copy())
+        f.resize(p.n)
+        nb.pair_count = state["pair_count"][mine].copy() if "pair_count" in state else np.zeros(p.n, np.int32)
+        solver.walls.restore(state)
+        if "source_speed" in state:
+            solver.jets.speed = state["source_speed"].copy()
+        solver.t, solver.steps = state["t"], state["steps"]
+        solver.removed = state["removed"] if self.rank == 0 else 0  # their sum is the run's
+        nb.last_reorder = state.get("last_reorder", solver.steps)
+        nb.pos_built = nb.pos_built[:0]
+        self.n_own = p.n
+        self.rebuild(solver, solver.steps, may_reorder=False)  # acc, a sort buffer, is live here
+
     # --- global quantities -------------------------------------------------------------
+    def _reduce(self, x, op):
+        t0 = time.perf_counter()
+        out = self.comm.allreduce(x, op=op)
+        self.wait_s += time.perf_counter() - t0
+        return out
+
     def min(self, x: float) -> float:
-        return self.comm.allreduce(x, op=MPI.MIN)
+        return self._reduce(x, MPI.MIN)
 
     def max(self, x: float) -> float:
-        return self.comm.allreduce(x, op=MPI.MAX)
+        return self._reduce(x, MPI.MAX)
 
     def sum(self, x):
-        return self.comm.allreduce(x, op=MPI.SUM)
+        return self._reduce(x, MPI.SUM)
+
+    def any(self, x: bool) -> bool:
+        return bool(self._reduce(bool(x), MPI.LOR))
+
+    def summary(self) -> dict:
+        """run.json's figures of the ranks: count, particles owned and ghosts on each, and the
+        seconds each spent in halo exchanges and in global reductions (where a rank waits for
+        the slowest), with the bytes it sent as ghosts."""
+        gather = lambda x: self.comm.gather(x, root=0)  # noqa: E731
+        own, ghosts = gather(self.n_own), gather(self.ghosts)
+        exchange_s, wait_s, sent = gather(self.exchange_s), gather(self.wait_s), gather(self.bytes_sent)
+        moved, rebuilds = gather(self.migrated), self.rebuilds
+        if self.rank != 0:
+            return {}
+        return {"ranks": self.size, "owned_by_rank": own, "ghosts_by_rank": ghosts, "exchange_s_by_rank": exchange_s,
+                "reduce_wait_s_by_rank": wait_s, "list_rebuilds": rebuilds, "migrated_by_rank": moved,
+                "refresh_bytes_by_rank": [b["refresh"] for b in sent],
+                "rebuild_bytes_by_rank": [b["rebuild"] for b in sent]}

@@ -1,0 +1,81 @@
+"""What a run loop needs to know of the ranks it runs on: on several MPI ranks rank 0 writes the
+outputs and the log, decisions taken from one rank's clock or signals are shared, and sums and
+maxima are global. On one rank every call here is the plain serial one."""
+from __future__ import annotations
+
+from sph_core.interrupt import Interrupted
+from sph_core.schema import SceneError, UsageError
+
+
+class Quiet:
+    """Stands in for the writer and the log on ranks other than 0: every call does nothing."""
+
+    n_snapshots = 0
+
+    def __getattr__(self, name):
+        return lambda *args, **kwargs: None
+
+
+def collective_error(e: BaseException | None) -> bool:
+    """Whether an error ends the run on every rank at once (its check is global) rather than on
+    one rank alone (a bug, a full disk on rank 0, a second Ctrl-C)."""
+    from sph_core.solver import SimulationError
+
+    return e is None or isinstance(e, (SimulationError, Interrupted, UsageError, SceneError))
+
+
+class AgreedStop:
+    """A stop request that every rank sees at the same step: one MPI reduction a call."""
+
+    def __init__(self, stop, halo):
+        self.stop, self.halo = stop, halo
+
+    def __call__(self) -> bool:
+        return self.halo.any(self.stop())
+
+    @property
+    def signum(self):
+        return getattr(self.stop, "signum", None)
+
+
+class Ranks:
+    """The solver's ranks (its halo's communicator), or one rank."""
+
+    def __init__(self, solver):
+        self.halo = solver.halo
+        self.root = self.halo is None or self.halo.rank == 0
+        if self.halo is None:
+            self.view = solver
+        else:
+            from sph_core.distributed.gather import GatheredSolver
+
+            self.view = GatheredSolver(solver)
+
+    def refresh(self) -> None:
+        """The view up to date: the owned particles of every rank gathered on rank 0 (collective)."""
+        if self.halo is not None:
+            self.view.refresh()
+
+    def sum(self, x):
+        return x if self.halo is None else self.halo.sum(x)
+
+    def max(self, x):
+        return x if self.halo is None else self.halo.max(x)
+
+    def first(self, x):
+        """Rank 0's value of x on every rank (a decision from its clock)."""
+        return x if self.halo is None else self.halo.comm.bcast(x, root=0)
+
+    def agreed(self, stop):
+        """stop() made collective: true on every rank once it is true on any."""
+        return stop if self.halo is None else AgreedStop(stop, self.halo)
+
+    def together(self, failure: BaseException | None) -> bool:
+        return self.halo is None or collective_error(failure)
+
+    def note(self) -> str:
+        return "" if self.halo is None else f"; on {self.halo.size} MPI ranks"
+
+    def summary(self) -> dict:
+        """What run.json says of the ranks (nothing on one rank)."""
+        return {} if self.halo is None else self.halo.summary()
