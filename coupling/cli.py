@@ -85,6 +85,11 @@ def cmd_bench(args) -> int:
     from sph_core import bench as b
 
     try:
+        from sph_core.distributed import launched_size
+
+        if launched_size() > 1 and (args.suite or args.profile or args.shares or args.contended):
+            raise UsageError("bench --suite, --profile, --shares and --contended run on one process; "
+                             "under mpiexec a plain `kolk bench` times the case over the ranks")
         if args.suite:
             if args.contended:
                 raise UsageError("bench --suite --contended: the suite has its contended rows already")
@@ -261,9 +266,9 @@ def main(argv=None) -> int:
     rank = launched_rank()
     say = (lambda line: print(line, file=sys.stderr)) if rank == 0 else (lambda line: None)
     try:
-        if launched_size() > 1 and args.handler is not cmd_run:
-            raise UsageError(f"kolk {argv[0] if argv else ''}: runs on one process; only `kolk run` shares a scene "
-                             f"over the {launched_size()} MPI ranks it was started on")
+        if launched_size() > 1 and args.handler not in (cmd_run, cmd_bench):
+            raise UsageError(f"kolk {argv[0] if argv else ''}: runs on one process; only `kolk run` and `kolk bench` "
+                             f"share a scene over the {launched_size()} MPI ranks they were started on")
         return args.handler(args)
     except Interrupted as e:
         words = ["kolk", *(a for a in argv if a != "--overwrite")]

@@ -82,26 +82,28 @@ def effects_without(case: str, off: str) -> list[str]:
     return [e for e in effects if all(n in effects for n in NEEDS.get(e, ()))]
 
 
-def _solver(case: str, dx: float, effects: list[str], skin: float = 0.0) -> Solver:
+def _solver(case: str, dx: float, effects: list[str], skin: float = 0.0, comm=None) -> Solver:
     if case == "wavetank":  # the flap, driven from outside in the validation, stays at rest
         scene = wave_tank().with_overrides(dx=dx)
-        return Solver(replace(scene, effects={k: v for k, v in scene.effects.items() if k in effects}, skin=skin))
+        return Solver(replace(scene, effects={k: v for k, v in scene.effects.items() if k in effects}, skin=skin),
+                      comm)
     if case == "louvain":
         d = louvain_dict(dx, effects)
     else:
         d = (dambreak_dict if case == "dambreak" else dambreak3d_dict)(dx, {e: {} for e in effects})
     d["scene"]["skin"] = skin
-    return Solver(scene_from_dict(d))
+    return Solver(scene_from_dict(d), comm)
 
 
 def warmed_solver(case: str, particles: int, off: str = "", threads: int | None = None,
-                  warmup_steps: int = 5, skin: float = 0.0) -> Solver:
-    """A solver of `case` at about `particles` particles, its kernels compiled by warm-up steps."""
+                  warmup_steps: int = 5, skin: float = 0.0, comm=None) -> Solver:
+    """A solver of `case` at about `particles` particles (over comm's MPI ranks), its kernels
+    compiled by warm-up steps."""
     if case not in CASES:
         raise ValueError(f"unknown bench case {case!r} (known: {', '.join(CASES)})")
     if threads is not None:
         numba.set_num_threads(threads)
-    solver = _solver(case, _spacing(case, particles), effects_without(case, off), skin)
+    solver = _solver(case, _spacing(case, particles), effects_without(case, off), skin, comm)
     for _ in range(warmup_steps):
         solver.step()
     return solver
@@ -129,11 +131,19 @@ def bench(particles: int = 20000, off: str = "", threads: int | None = None, sim
     baseline_rss_bytes: the process's peak memory before the solver is built."""
     if sim_time is None and steps is None:
         sim_time, steps = (0.02, None) if case == "dambreak" else (None, 50 if case == "dambreak3d" else 200)
+    from sph_core.distributed import world
+    from sph_core.distributed.ranks import Ranks
+
     baseline = peak_rss_bytes()
     t0 = time.perf_counter()
-    solver = warmed_solver(case, particles, off, threads, warmup_steps, skin)
+    comm = world()  # under mpiexec: the case split over the ranks
+    solver = warmed_solver(case, particles, off, threads, warmup_steps, skin, comm)
     compile_s = time.perf_counter() - t0
     steps0, t_sim0 = solver.steps, solver.t
+    ranks = Ranks(solver, view=False)
+    if comm is not None:
+        solver.halo.reset_counters()
+        comm.Barrier()
     with competing_load() if contended else nullcontext():
         t1 = time.perf_counter()
         if steps is not None:
@@ -141,16 +151,16 @@ def bench(particles: int = 20000, off: str = "", threads: int | None = None, sim
                 solver.step()
         else:
             solver.advance_to(t_sim0 + sim_time)
-        wall = time.perf_counter() - t1
-    n = solver.particles.n
+        wall = ranks.max(time.perf_counter() - t1)
+    n = ranks.sum(solver.owned())
     taken = solver.steps - steps0
-    return {"case": case, "dx": solver.scene.dx, "skin": skin, "particles": n, "effects": sorted(solver.scene.effects),
+    return {**ranks.summary(steps=taken), "case": case, "dx": solver.scene.dx, "skin": skin, "particles": n, "effects": sorted(solver.scene.effects),
             "steps": taken, "sim_time": solver.t - t_sim0, "wall_s": wall, "compile_s": compile_s,
             "step_ms": 1e3 * wall / taken, "particle_steps_per_s": n * taken / wall,
             "threads": numba.get_num_threads(), "threading_layer": numba.threading_layer(), "contended": contended,
             "tuned": solver.tuner is not None and len(solver.tuner.ladder) > 1,
             "steps_by_threads": dict(solver.tuner.steps_at) if solver.tuner else {numba.get_num_threads(): solver.steps},
-            "peak_rss_bytes": peak_rss_bytes(), "baseline_rss_bytes": baseline}
+            "peak_rss_bytes": ranks.max(peak_rss_bytes()), "baseline_rss_bytes": baseline}
 
 
 def shares(particles: int = 20000, threads: int | None = None, case: str = "louvain", steps: int = 200,
@@ -188,10 +198,17 @@ def describe(r: dict) -> str:
         by = {int(k): v for k, v in r["steps_by_threads"].items()}
         fewer = sum(v for k, v in by.items() if k < r["threads"])
         beside += f" (tuned: {fewer} of {sum(by.values())} steps, warm-up included, on fewer)"
+    on = f"{r['ranks']} MPI ranks x {r['threads']} thread(s)" if "ranks" in r else f"{r['threads']} thread(s)"
+    ranks = ""
+    if "ranks" in r:
+        ms = lambda key: "/".join(f"{x:.2f}" for x in r[key])  # noqa: E731
+        ranks = (f"; a step: halo exchanges {ms('exchange_ms_per_step')} ms, global reductions "
+                 f"{ms('reduce_wait_ms_per_step')} ms, {sum(r['halo_bytes_per_step']) / 1e3:.0f} kB sent "
+                 f"(rank by rank; ghosts {'/'.join(map(str, r['ghosts_by_rank']))})")
     return (f"{what}, {r['particles']} particles, effects {', '.join(r['effects']) or 'none'}: "
-            f"{r['steps']} steps in {r['wall_s']:.2f} s on {r['threads']} thread(s){beside} = "
+            f"{r['steps']} steps in {r['wall_s']:.2f} s on {on}{beside} = "
             f"{r['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s "
-            f"(build + compile + warm-up {r['compile_s']:.1f} s)")
+            f"(build + compile + warm-up {r['compile_s']:.1f} s){ranks}")
 
 
 if __name__ == "__main__":

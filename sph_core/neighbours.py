@@ -347,18 +347,20 @@ class NeighbourLists:
         steps after the last reordering) the particle arrays and `fields` put in cell order
         (not with may_reorder False: the sort's buffers, effects.SORT_BUFFERS, are live)."""
         p, g = particles, self.grid
-        if not may_reorder:
-            due = False
-        elif self.skin > 0.0:
-            due = steps - self.last_reorder >= REORDER_EVERY  # rebuilds are steps apart
-        else:
-            due = steps % REORDER_EVERY == 0
+        due = may_reorder and self.reorder_due(steps)
         cell_keys(p.pos, g.origin, g.cell, g.split, g.nx, g.ny, g.nz, self.keys)
         counting_sort(self.keys, self.n_cells, self.order, self.cell_start)
         if due and not np.array_equal(self.order, np.arange(p.n)):
             self.reorder(particles, fields)
             self.order[:] = np.arange(p.n)  # the arrays are in cell order now
             self.last_reorder = steps
+
+    def reorder_due(self, steps: int) -> bool:
+        """Whether a sort at this step puts the arrays in cell order (every REORDER_EVERY steps;
+        with a skin, whose rebuilds are steps apart, that many steps after the last one)."""
+        if self.skin > 0.0:
+            return steps - self.last_reorder >= REORDER_EVERY
+        return steps % REORDER_EVERY == 0
 
     def find_pairs(self, particles, pos=None) -> None:
         """Lists at the current positions (or at `pos`: the ones a restored run was using): one

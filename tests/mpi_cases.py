@@ -29,12 +29,18 @@ def flap(solver):
     solver.set_group_motion("flap", omega=0.3)
 
 
+def always_rebalance(solver):
+    if solver.halo is not None:
+        solver.halo.balance_share = -1.0  # new boxes at every balance check, however even the work
+
+
 CASES = {  # name -> (scene, set-up before stepping)
     "dambreak2d": (lambda: load_scene(ROOT / "scenes/dambreak_2d.toml"), None),
     "skin": (lambda: load_scene(ROOT / "scenes/dambreak_2d.toml", [("scene.skin", 0.2)]), None),
     "louvain": (lambda: scene_from_dict({**cases.louvain_dict(0.02, {e: {} for e in cases.LOUVAIN_EFFECTS})},
                                         "louvain"), None),
     "dambreak3d": (lambda: scene_from_dict(cases.dambreak3d_dict(0.0114, WATER), "dambreak3d"), None),
+    "rebalanced": (lambda: load_scene(ROOT / "scenes/dambreak_2d.toml"), always_rebalance),
     "harbour": (lambda: load_scene(ROOT / "scenes/unberthing/harbour_2d.toml", [("scene.dx", 0.8)]), harbour),
     "wavetank": (lambda: load_scene(ROOT / "scenes/wave_tank/tank.toml", [("scene.dx", 0.1)]), flap),
 }
@@ -80,7 +86,7 @@ def run(name: str, steps: int, comm):
     out = {"case": name, "ranks": comm.size, "particles": int(ref["ids"].size), "steps": steps,
            "same_ids": bool(np.array_equal(ref["ids"], got["ids"])), "dt_same": ref["t"] == got["t"],
            "t": ref["t"], "t_ranks": got["t"],
-           "ghosts": d.particles.n - d.halo.n_own, "owned": d.halo.n_own}
+           "ghosts": d.particles.n - d.halo.n_own, "owned": d.halo.n_own, "rebalances": d.halo.rebalances}
     if out["same_ids"]:
         out["pos"] = float(np.abs(ref["pos"] - got["pos"]).max())
         out["vel"] = float(np.abs(ref["vel"] - got["vel"]).max())

@@ -5,7 +5,10 @@ over all ranks (two rounds of BINS bins, so a cut falls within 1/BINS^2 of its b
 balanced one), so the boxes are the same on every rank whatever particles each holds."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from numba import njit
 
 from sph_core.schema import UsageError
 
@@ -19,18 +22,71 @@ class Boxes:
     def __init__(self, lo: np.ndarray, hi: np.ndarray):
         self.lo, self.hi = lo, hi
 
-    def owner(self, pos: np.ndarray) -> np.ndarray:
-        """The rank whose box holds each position (lo <= x < hi on every axis)."""
-        out = np.full(pos.shape[0], -1, np.int32)
-        for r in range(self.lo.shape[0]):
-            inside = np.all((pos >= self.lo[r]) & (pos < self.hi[r]), axis=1)
-            out[inside] = r
+    def owner(self, pos: np.ndarray, first: int = 0) -> np.ndarray:
+        """The rank whose box holds each position (lo <= x < hi on every axis; -1 for none, a
+        non-finite position), rank `first`'s box tried first."""
+        out = np.empty(pos.shape[0], np.int32)
+        owners(pos, self.lo, self.hi, first, out)
         return out
 
-    def near(self, pos: np.ndarray, rank: int, reach: float) -> np.ndarray:
-        """Which positions lie within `reach` of rank's box (inside it included)."""
-        gap = np.maximum(np.maximum(self.lo[rank] - pos, pos - self.hi[rank]), 0.0)
-        return np.einsum("ij,ij->i", gap, gap) <= reach * reach
+    def halo(self, pos: np.ndarray, rank: int, reach: float) -> tuple[np.ndarray, np.ndarray]:
+        """(rows, counts): the rows of pos (rank's particles) within `reach` of each other rank's
+        box, grouped by that rank in rank order, counts[r] of them for rank r."""
+        return halo_rows(pos, self.lo, self.hi, rank, reach)
+
+
+@njit(cache=True)
+def owners(pos, lo, hi, first, out):
+    for i in range(pos.shape[0]):
+        out[i] = -1
+        for k in range(lo.shape[0]):
+            r = (first + k) % lo.shape[0]
+            if (lo[r, 0] <= pos[i, 0] < hi[r, 0] and lo[r, 1] <= pos[i, 1] < hi[r, 1]
+                    and lo[r, 2] <= pos[i, 2] < hi[r, 2]):
+                out[i] = r
+                break
+
+
+@njit(cache=True)
+def _gap2(pos, i, lo, hi, r):
+    d2 = 0.0
+    for c in range(3):
+        g = max(lo[r, c] - pos[i, c], pos[i, c] - hi[r, c], 0.0)
+        d2 += g * g
+    return d2
+
+
+@njit(cache=True)
+def halo_rows(pos, lo, hi, rank, reach):
+    """Boxes.halo: only particles within reach of their own box's faces (the shell) are tested
+    against the other boxes, which tile space around it."""
+    n, ranks = pos.shape[0], lo.shape[0]
+    shell = np.empty(n, np.int64)
+    m = 0
+    for i in range(n):
+        inner = math.inf
+        for c in range(3):
+            inner = min(inner, pos[i, c] - lo[rank, c], hi[rank, c] - pos[i, c])
+        if not inner > reach:
+            shell[m] = i
+            m += 1
+    counts = np.zeros(ranks, np.int64)
+    r2 = reach * reach
+    for k in range(m):
+        for r in range(ranks):
+            if r != rank and _gap2(pos, shell[k], lo, hi, r) <= r2:
+                counts[r] += 1
+    start = np.zeros(ranks + 1, np.int64)
+    for r in range(ranks):
+        start[r + 1] = start[r] + counts[r]
+    rows = np.empty(start[ranks], np.int64)
+    fill = start[:ranks].copy()
+    for k in range(m):
+        for r in range(ranks):
+            if r != rank and _gap2(pos, shell[k], lo, hi, r) <= r2:
+                rows[fill[r]] = shell[k]
+                fill[r] += 1
+    return rows, counts
 
 
 def _cut(comm, x: np.ndarray, weight: np.ndarray, lo: float, hi: float, share: float) -> float:

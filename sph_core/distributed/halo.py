@@ -19,7 +19,10 @@ from sph_core.neighbours import cell_keys, counting_sort, max_displacement
 from sph_core.particles import STATE as PARTICLE_STATE
 from sph_core.physics.declare import CARRIED, KEPT
 
-WALL_WEIGHT = 0.3  # a wall particle's work against a fluid one's (walls list only the fluid)
+WALL_WEIGHT = 0.3  # a wall particle's work against a fluid one's at the start (walls list only the fluid)
+BALANCE_EVERY = 20  # steps between checks of the ranks' balance
+BALANCE_SHARE = 0.1  # the boxes are cut anew when the slowest rank's work is this share above the mean
+GROWTH = 1.1  # spare rows of a rank's arrays, for ghosts and arrivals without copying
 MOVED = ("pos", "vel", "rho")  # what changes between list rebuilds: refreshed at every step
 
 
@@ -54,6 +57,11 @@ class Halo:
         self.bytes_sent = {"refresh": 0, "rebuild": 0}  # bytes this rank sent to other ranks
         self.migrated = 0  # particles that came to this rank from others
         self.rebuilds = 0
+        self.rebalances = 0
+        self.balance_share = BALANCE_SHARE
+        self.work_s = 0.0  # this rank's seconds of own work (not exchanging, not waiting) since the check
+        self._since_check = 0
+        self._last_update = None  # (wall time, exchange_s + wait_s) at the last update
         self.exchange_s = 0.0  # seconds in halo exchanges
         self.wait_s = 0.0  # seconds in global reductions
         p = solver.particles
@@ -95,10 +103,15 @@ class Halo:
     def _apply(self, solver, fn) -> None:
         for owner, name in self._arrays(solver):
             self._set(owner, name, fn(self._get(owner, name)))
+        self._resized(solver)
+
+    @staticmethod
+    def _resized(solver) -> None:
+        """The sort's own arrays to the particle count (their contents are made anew)."""
         n = solver.particles.n
         nb = solver.neighbours
-        nb.keys = np.zeros(n, np.int32)
-        nb.order = np.zeros(n, np.int32)
+        if nb.keys.size != n:
+            nb.keys, nb.order = np.empty(n, np.int32), np.empty(n, np.int32)
         nb.scratch.clear()
         solver.fields.resize(n)
 
@@ -142,7 +155,8 @@ class Halo:
         p = solver.particles
         self.n_own = p.n
         nb.owned = None
-        nb.sort(p, steps, solver.fields, may_reorder)
+        if may_reorder and nb.reorder_due(steps):
+            nb.sort(p, steps, solver.fields)
         self._add_ghosts(solver)
         g = nb.grid
         cell_keys(p.pos, g.origin, g.cell, g.split, g.nx, g.ny, g.nz, nb.keys)
@@ -163,45 +177,88 @@ class Halo:
         from sph_core.neighbours import any_outside
 
         p = solver.particles
+        self._count_work()
         lo, hi = solver._domain
         escaped = any_outside(p.pos[: self.n_own], p.movable[: self.n_own], lo, hi)
         if not self.comm.allreduce(bool(escaped), op=MPI.LOR) and self.lists_valid(solver):
             self.refresh(solver, MOVED)
-        else:
-            self.rebuild(solver, steps)
+            return
+        if self._since_check >= BALANCE_EVERY:
+            self._balance(solver)
+        self.rebuild(solver, steps)
+
+    def _count_work(self) -> None:
+        """Add the seconds since the last update, less those spent exchanging and waiting, to
+        work_s: what this rank's own particles cost."""
+        now, spent = time.perf_counter(), self.exchange_s + self.wait_s
+        if self._last_update is not None:
+            self.work_s += (now - self._last_update[0]) - (spent - self._last_update[1])
+            self._since_check += 1
+        self._last_update = (now, spent)
+
+    def _balance(self, solver) -> None:
+        """Every BALANCE_EVERY steps (at a list rebuild): if the slowest rank worked more than
+        balance_share above the mean, new boxes by recursive bisection of the particles
+        weighted by their neighbour counts (the next migration moves them)."""
+        work = self.comm.allgather(self.work_s)
+        self.work_s, self._since_check = 0.0, 0
+        mean = sum(work) / len(work)
+        if not max(work) > (1.0 + self.balance_share) * mean:
+            return
+        n, p, s = self.n_own, solver.particles, solver.scene
+        weight = solver.neighbours.pair_count[:n] + 1.0
+        self.boxes = rcb(self.comm, p.pos[:n], weight, np.asarray(s.domain[0], float),
+                         np.asarray(s.domain[1], float), s.dim, self.reach, s.source)
+        self.rebalances += 1
+        self._last_update = (time.perf_counter(), self.exchange_s + self.wait_s)
 
     def _migrate(self, solver) -> None:
-        """Owned particles outside this rank's box to the ranks whose boxes hold them."""
+        """Owned particles outside this rank's box to the ranks whose boxes hold them: the
+        leavers' rows are filled from the end of the owned ones, arrivals written after them."""
         p = solver.particles
-        dest = self.boxes.owner(p.pos)
+        dest = self.boxes.owner(p.pos, self.rank)
         dest[dest < 0] = self.rank  # a non-finite position stays: the run's check reports it
         leave = np.flatnonzero(dest != self.rank)
-        leave = leave[np.argsort(dest[leave], kind="stable")]
         counts = np.bincount(dest[leave], minlength=self.size).astype(np.int64)
         recv = np.empty(self.size, np.int64)
         self.comm.Alltoall(counts, recv)
         self.migrated += int(recv.sum())
         if not (leave.size or recv.sum()):
             return
-        stay = np.ones(p.n, bool)
-        stay[leave] = False
-        self._apply(solver, lambda a: np.concatenate((a[stay], self._exchange(a, leave, counts, recv, "rebuild"))))
+        send = leave[np.argsort(dest[leave], kind="stable")]
+        keep = p.n - leave.size
+        holes = leave[leave < keep]
+        fillers = np.setdiff1d(np.arange(keep, p.n), leave, assume_unique=True)
+        for owner, name in self._arrays(solver):
+            a = self._get(owner, name)
+            arrivals = self._exchange(a, send, counts, recv, "rebuild")
+            a[holes] = a[fillers]
+            self._append(owner, name, a, keep, arrivals)
+        self._resized(solver)
+
+    def _append(self, owner, name, a, keep: int, rows) -> None:
+        """Set owner's array `name` to a[:keep] followed by rows: in place where a's buffer has
+        the room (arrays keep GROWTH spare rows), else in a new buffer."""
+        n = keep + rows.shape[0]
+        base = a.base
+        if not (isinstance(base, np.ndarray) and base.shape[0] >= n and base.shape[1:] == a.shape[1:]
+                and base.dtype == a.dtype and base.ctypes.data == a.ctypes.data):
+            base = np.empty((int(GROWTH * n) + 16,) + a.shape[1:], a.dtype)
+            base[:keep] = a[:keep]
+        base[keep:n] = rows
+        self._set(owner, name, base[:n])
 
     def _add_ghosts(self, solver) -> None:
+        """Copies of the other ranks' particles within reach of this rank's box after its own."""
         p = solver.particles
-        parts, counts = [], np.zeros(self.size, np.int64)
-        for r in range(self.size):
-            if r != self.rank:
-                rows = np.flatnonzero(self.boxes.near(p.pos, r, self.reach))
-                parts.append(rows)
-                counts[r] = rows.size
-        self.send = np.concatenate(parts) if parts else np.zeros(0, np.int64)
-        self.counts = counts
+        self.send, self.counts = self.boxes.halo(p.pos, self.rank, self.reach)
         self.recv_counts = np.empty(self.size, np.int64)
-        self.comm.Alltoall(counts, self.recv_counts)
+        self.comm.Alltoall(self.counts, self.recv_counts)
         n_own = p.n
-        self._apply(solver, lambda a: np.concatenate(
-            (a, self._exchange(a, self.send, self.counts, self.recv_counts, "rebuild"))))
+        for owner, name in self._arrays(solver):
+            a = self._get(owner, name)
+            self._append(owner, name, a, n_own, self._exchange(a, self.send, self.counts, self.recv_counts, "rebuild"))
+        self._resized(solver)
         solver.neighbours.pair_count[n_own:] = 0
 
     # --- checkpoints ---------------------------------------------------------------------
@@ -267,17 +324,31 @@ class Halo:
     def any(self, x: bool) -> bool:
         return bool(self._reduce(bool(x), MPI.LOR))
 
-    def summary(self) -> dict:
-        """run.json's figures of the ranks: count, particles owned and ghosts on each, and the
-        seconds each spent in halo exchanges and in global reductions (where a rank waits for
-        the slowest), with the bytes it sent as ghosts."""
-        gather = lambda x: self.comm.gather(x, root=0)  # noqa: E731
-        own, ghosts = gather(self.n_own), gather(self.ghosts)
-        exchange_s, wait_s, sent = gather(self.exchange_s), gather(self.wait_s), gather(self.bytes_sent)
-        moved, rebuilds = gather(self.migrated), self.rebuilds
+    def reset_counters(self) -> None:
+        """Exchange and reduction timers, byte and migration counts from zero (after a warm-up)."""
+        self.exchange_s = self.wait_s = 0.0
+        self.bytes_sent = {"refresh": 0, "rebuild": 0}
+        self.migrated = self.rebuilds = self.rebalances = 0
+        self.work_s, self._since_check, self._last_update = 0.0, 0, None
+
+    def summary(self, steps: int | None = None) -> dict:
+        """run.json's figures of the ranks (on rank 0; {} elsewhere): count, particles owned and
+        ghosts on each, the seconds each spent in halo exchanges and in global reductions (where
+        a rank waits for the slowest), list rebuilds, particles migrated to it and the bytes it
+        sent (ghost refreshes within steps, rebuilds); with steps, those per step as well."""
+        keys = ("n_own", "ghosts", "exchange_s", "wait_s", "migrated", "refresh_bytes", "rebuild_bytes")
+        mine = (self.n_own, self.ghosts, self.exchange_s, self.wait_s, self.migrated, self.bytes_sent["refresh"],
+                self.bytes_sent["rebuild"])
+        got = self.comm.gather(mine, root=0)
         if self.rank != 0:
             return {}
-        return {"ranks": self.size, "owned_by_rank": own, "ghosts_by_rank": ghosts, "exchange_s_by_rank": exchange_s,
-                "reduce_wait_s_by_rank": wait_s, "list_rebuilds": rebuilds, "migrated_by_rank": moved,
-                "refresh_bytes_by_rank": [b["refresh"] for b in sent],
-                "rebuild_bytes_by_rank": [b["rebuild"] for b in sent]}
+        by = dict(zip(keys, map(list, zip(*got))))
+        out = {"ranks": self.size, "owned_by_rank": by["n_own"], "ghosts_by_rank": by["ghosts"],
+               "exchange_s_by_rank": by["exchange_s"], "reduce_wait_s_by_rank": by["wait_s"],
+               "list_rebuilds": self.rebuilds, "rebalances": self.rebalances, "migrated_by_rank": by["migrated"],
+               "refresh_bytes_by_rank": by["refresh_bytes"], "rebuild_bytes_by_rank": by["rebuild_bytes"]}
+        if steps:
+            out |= {"exchange_ms_per_step": [1e3 * x / steps for x in by["exchange_s"]],
+                    "reduce_wait_ms_per_step": [1e3 * x / steps for x in by["wait_s"]],
+                    "halo_bytes_per_step": [(a + b) / steps for a, b in zip(by["refresh_bytes"], by["rebuild_bytes"])]}
+        return out

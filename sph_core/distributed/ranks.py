@@ -41,10 +41,11 @@ class AgreedStop:
 class Ranks:
     """The solver's ranks (its halo's communicator), or one rank."""
 
-    def __init__(self, solver):
+    def __init__(self, solver, view: bool = True):
+        """view: gather the whole set for outputs (GatheredSolver); a bench needs none."""
         self.halo = solver.halo
         self.root = self.halo is None or self.halo.rank == 0
-        if self.halo is None:
+        if self.halo is None or not view:
             self.view = solver
         else:
             from sph_core.distributed.gather import GatheredSolver
@@ -76,6 +77,6 @@ class Ranks:
     def note(self) -> str:
         return "" if self.halo is None else f"; on {self.halo.size} MPI ranks"
 
-    def summary(self) -> dict:
-        """What run.json says of the ranks (nothing on one rank)."""
-        return {} if self.halo is None else self.halo.summary()
+    def summary(self, steps: int | None = None) -> dict:
+        """What run.json says of the ranks (nothing on one rank); with steps, per step too."""
+        return {} if self.halo is None else self.halo.summary(steps)
