@@ -84,12 +84,12 @@ def cmd_effects(args) -> int:
 def cmd_bench(args) -> int:
     from sph_core import bench as b
 
-    try:
-        from sph_core.distributed import launched_size
+    from sph_core.distributed import launched_size
 
-        if launched_size() > 1 and (args.suite or args.profile or args.shares or args.contended):
-            raise UsageError("bench --suite, --profile, --shares and --contended run on one process; "
-                             "under mpiexec a plain `kolk bench` times the case over the ranks")
+    if launched_size() > 1 and (args.suite or args.profile or args.shares or args.contended):
+        raise UsageError("bench --suite, --profile, --shares and --contended run on one process; "
+                         "under mpiexec a plain `kolk bench` times the case over the ranks")
+    try:
         if args.suite:
             if args.contended:
                 raise UsageError("bench --suite --contended: the suite has its contended rows already")

@@ -94,7 +94,9 @@ class Solver:
 
             self.halo = Halo(comm, self)
             self.walls.place(p)
-        self._update_lists()
+            self.halo.start(self)
+        else:
+            self._update_lists()
         self._rates()
         self._acceleration()
 

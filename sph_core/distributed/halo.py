@@ -198,19 +198,29 @@ class Halo:
 
     def _balance(self, solver) -> None:
         """Every BALANCE_EVERY steps (at a list rebuild): if the slowest rank worked more than
-        balance_share above the mean, new boxes by recursive bisection of the particles
-        weighted by their neighbour counts (the next migration moves them)."""
+        balance_share above the mean, new boxes (cut_by_lists; the next migration moves them)."""
         work = self.comm.allgather(self.work_s)
         self.work_s, self._since_check = 0.0, 0
         mean = sum(work) / len(work)
-        if not max(work) > (1.0 + self.balance_share) * mean:
-            return
+        if max(work) > (1.0 + self.balance_share) * mean:
+            self.cut_by_lists(solver)
+            self.rebalances += 1
+        self._last_update = (time.perf_counter(), self.exchange_s + self.wait_s)
+
+    def cut_by_lists(self, solver) -> None:
+        """New boxes by recursive bisection of the owned particles weighted by their list
+        entries plus one: the pair passes' work, the per-particle passes'."""
         n, p, s = self.n_own, solver.particles, solver.scene
         weight = solver.neighbours.pair_count[:n] + 1.0
         self.boxes = rcb(self.comm, p.pos[:n], weight, np.asarray(s.domain[0], float),
                          np.asarray(s.domain[1], float), s.dim, self.reach, s.source)
-        self.rebalances += 1
-        self._last_update = (time.perf_counter(), self.exchange_s + self.wait_s)
+
+    def start(self, solver) -> None:
+        """The first lists, on boxes cut by a guess of each particle's work (WALL_WEIGHT), then
+        the boxes cut anew by the lists' counts and the lists built again."""
+        self.rebuild(solver, solver.steps)
+        self.cut_by_lists(solver)
+        self.rebuild(solver, solver.steps, may_reorder=False)
 
     def _migrate(self, solver) -> None:
         """Owned particles outside this rank's box to the ranks whose boxes hold them: the
