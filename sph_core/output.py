@@ -50,7 +50,7 @@ class RunWriter:
         soil concentration of eq. 16 is written too. Attributes name the soil materials and the
         scene's level probes (bed, scour, surface monitors: kind, material, point), for reports."""
         p, d = solver.particles, solver.dim
-        order = np.argsort(p.ids)
+        order = np.argsort(p.ids) if np.any(np.diff(p.ids) < 0) else slice(None)  # gathered sets come sorted
         mu = solver.fields.mu_eff[order] if solver.fields.mu_eff.size else np.zeros(p.n)
         data = {
             "position": p.pos[order, :d], "velocity": p.vel[order, :d], "density": p.rho[order],

@@ -77,11 +77,13 @@ def run_scene(scene: Scene, out: str | Path, *, max_steps: int | None = None,
         ranks.refresh()
         if ranks.root:
             writer.sample(solver.t, monitors.values(last_dt))
+        ranks.release()
 
     def snapshot() -> None:
         nonlocal last_snapshot
         ranks.refresh()
         writer.snapshot(view)
+        ranks.release()
         last_snapshot = solver.t
 
     last_snapshot = None

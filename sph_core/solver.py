@@ -76,6 +76,11 @@ class Solver:
         self.walls_from_fluid = from_fluid = generalised and self.fx.suspension is None
         r_wall = scene.wall_repulsion * scene.dx
         self.repulsion = Repulsion(r_wall * r_wall, self.v_max ** 2)
+        self.halo = None  # sph_core.distributed.halo: this rank's owned particles and ghosts
+        if comm is not None:  # what was decided above saw the whole set; what follows holds this rank's share
+            from sph_core.distributed.halo import Halo
+
+            self.halo = Halo(comm, p, scene, self.h * (1.0 + scene.skin))
         self.fields = ParticleFields(active_fields(scene, self.no_slip, self.extrapolated_stress), p.n)
         lo, hi = scene.domain
         self.neighbours = nb = NeighbourLists(lo, hi, self.h, scene.skin, p.n, self.dim, from_fluid, scene.source)
@@ -88,12 +93,7 @@ class Solver:
         self.steps = 0
         self.first_dt = None  # the first step of eq. 17 this solver took [s], for DT_COLLAPSE
         self.tuner = ThreadTuner(numba.get_num_threads()) if tuning_on() else None  # sph_core.threads
-        self.halo = None  # sph_core.distributed.halo: this rank's owned particles and ghosts
-        if comm is not None:
-            from sph_core.distributed.halo import Halo
-
-            self.halo = Halo(comm, self)
-            self.walls.place(p)
+        if self.halo is not None:
             self.halo.start(self)
         else:
             self._update_lists()

@@ -43,17 +43,23 @@ class GatheredSolver:
 
     def refresh(self) -> None:
         s, n = self.solver, self.solver.owned()
-        got = {name: gather_rows(self.comm, getattr(s.particles, name)[:n]) for name in STATE}
-        fields = {}
-        for name in GATHERED_FIELDS:
-            a = s.fields.arrays[name]
-            fields[name] = gather_rows(self.comm, a[:n] if a.size else a)
         self.t, self.steps = s.t, s.steps
-        if not self.root:
-            return
-        order = np.argsort(got["ids"], kind="stable")
-        self.particles = Particles(**{k: v[order] for k, v in got.items()})
-        self.fields = SimpleNamespace(**{k: (v[order] if v.size else v) for k, v in fields.items()})
+        ids = gather_rows(self.comm, s.particles.ids[:n])
+        order = np.argsort(ids, kind="stable") if self.root else None
+
+        def gathered(a):  # one array at a time: rank 0 holds the set once, plus one array
+            got = gather_rows(self.comm, a[:n] if a.size else a)
+            return got[order] if self.root and got.size else got
+
+        state = {name: gathered(getattr(s.particles, name)) for name in STATE}
+        fields = {name: gathered(s.fields.arrays[name]) for name in GATHERED_FIELDS}
+        if self.root:
+            self.particles = Particles(**state)
+            self.fields = SimpleNamespace(**fields)
+
+    def release(self) -> None:
+        """Drop the gathered copy (rank 0 holds the whole set only while it writes or samples)."""
+        self.particles = self.fields = None
 
     def pressure(self) -> np.ndarray:
         from sph_core.solver import Solver

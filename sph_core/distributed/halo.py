@@ -47,10 +47,11 @@ def exchange(comm, a: np.ndarray, send: np.ndarray, counts: np.ndarray, recv_cou
 class Halo:
     """This rank's part of the particle set (see the module docstring)."""
 
-    def __init__(self, comm, solver):
+    def __init__(self, comm, particles, scene, reach: float):
+        """Boxes for the scene's particles (built in full on every rank), and only this rank's
+        kept: before the solver allocates its fields and lists, which are then for its share."""
         self.comm, self.rank, self.size = comm, comm.rank, comm.size
-        self.reach = solver.neighbours.h_list
-        self.n_own = solver.particles.n
+        self.reach = reach
         self.send = np.zeros(0, np.int64)  # owned rows sent as ghosts, grouped by destination
         self.counts = np.zeros(self.size, np.int64)
         self.recv_counts = np.zeros(self.size, np.int64)
@@ -64,13 +65,14 @@ class Halo:
         self._last_update = None  # (wall time, exchange_s + wait_s) at the last update
         self.exchange_s = 0.0  # seconds in halo exchanges
         self.wait_s = 0.0  # seconds in global reductions
-        p = solver.particles
-        s = solver.scene
+        p, s = particles, scene
         mine = np.arange(p.n) % self.size == self.rank  # the full set is on every rank: a share each
         self.boxes = rcb(comm, p.pos[mine], self.weights(p)[mine], np.asarray(s.domain[0], float),
                          np.asarray(s.domain[1], float), s.dim, self.reach, s.source)
-        self._keep(solver, self.boxes.owner(p.pos) == self.rank)
-        self.n_own = solver.particles.n
+        keep = self.boxes.owner(p.pos) == self.rank
+        for name in PARTICLE_STATE:
+            setattr(p, name, getattr(p, name)[keep])
+        self.n_own = p.n
 
     @staticmethod
     def weights(p) -> np.ndarray:
@@ -281,12 +283,16 @@ class Halo:
         f = solver.fields
         names = [(solver.particles, name) for name in PARTICLE_STATE]
         names += [(f, name) for name in f.names(CARRIED, KEPT)] + [(solver.neighbours, "pair_count")]
-        got = {name: gather_rows(self.comm, self._get(owner, name)[: self.n_own]) for owner, name in names}
+        ids = gather_rows(self.comm, solver.particles.ids[: self.n_own])
+        order = np.argsort(ids, kind="stable") if self.rank == 0 else None
+        state = {}
+        for owner, name in names:  # one array at a time: rank 0 holds the set once, plus one array
+            got = gather_rows(self.comm, self._get(owner, name)[: self.n_own])
+            if self.rank == 0:
+                state[name] = got[order]
         removed = self.sum(solver.removed)
         if self.rank != 0:
             return None
-        order = np.argsort(got["ids"], kind="stable")
-        state = {name: a[order] for name, a in got.items()}
         state |= solver.walls.state()
         state["source_speed"] = solver.jets.speed.copy()
         state["t"], state["steps"], state["removed"] = solver.t, solver.steps, removed

@@ -57,6 +57,11 @@ class Ranks:
         if self.halo is not None:
             self.view.refresh()
 
+    def release(self) -> None:
+        """The view's gathered copy freed until the next refresh."""
+        if self.halo is not None:
+            self.view.release()
+
     def sum(self, x):
         return x if self.halo is None else self.halo.sum(x)
 
