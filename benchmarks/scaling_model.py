@@ -18,14 +18,14 @@ import math
 
 MEASURED = {  # docs/scaling.md: where each figure was measured
     "particles": 4_635_020,  # scenes/unberthing/harbour_3d.toml at dx = 0.2 m
-    "steps": 45_000,  # its 25 s at dt = 5.6e-4 s (the 2D section's c and h; issue 22)
-    "compute_s_per_particle_step_core": 3.7e-6,  # harbour_3d, 2 ranks x 1 thread, step less exchanges/waits
+    "steps": 23_438,  # its 25 s at the measured dt = 1.067e-3 s (c = 90 m/s)
+    "compute_s_per_particle_step_core": 4.4e-6,  # harbour_3d on 2 ranks x 1 thread: rank 0's step less exchanges and waits
     "per_particle_share": 0.10,  # stress, kick, drift, ... of the step (kolk bench --profile, 3D)
-    "bytes_per_ghost_step": 562.0,  # kolk bench over 2 ranks, 3D dam break at 300k and 2D at 1M
-    "exchanges_per_step": 33,  # Alltoallv calls a step (rebuild: one an array; refreshes: one a field)
-    "reductions_per_step": 6,  # time step, list validity, escapes, balance checks
+    "bytes_per_ghost_step": 594.0,  # harbour_3d on 2 ranks: bytes sent / ghosts / list builds
+    "exchanges_per_step": 55,  # Alltoallv calls a step: 21 arrays at a rebuild, 21 more to migrate, 13 refreshes
+    "reductions_per_step": 6,  # time step, list validity, escapes, checks
     "reach_layers": 2.4,  # (1 + skin) h / dx: the ghosts' depth in particle layers
-    "imbalance": 0.05,  # the slowest rank's work above the mean (rebalanced above 10 %)
+    "imbalance": 0.10,  # the slowest rank's work above the mean (rebalanced above 10 %)
 }
 NETWORKS = {"10 Gbit/s Ethernet": (10e9 / 8, 20e-6), "100 Gbit/s InfiniBand": (100e9 / 8, 2e-6)}  # bytes/s, latency
 
