@@ -29,14 +29,18 @@ def fingerprint(data: Mapping) -> str:
     return hashlib.sha256(json.dumps(body, sort_keys=True, default=str).encode()).hexdigest()
 
 
-def write_cosim_checkpoint(path: Path, cosim, state: MasterState, record: SignalRecord) -> None:
+def write_cosim_checkpoint(path: Path, cosim, state: MasterState, record: SignalRecord, write: bool = True) -> None:
+    """The master's state, the record and every component's checkpoint() to `path`, atomically;
+    on several MPI ranks every rank calls it (an SPH component's checkpoint is collective) and
+    the one with `write` (rank 0) writes."""
     tree = {"kind": KIND, "scene": cosim.fingerprint, "master/n": state.n}
     tree.update({f"master/now/{k}": v for k, v in state.now.items()})
     tree.update({f"master/before/{k}": v for k, v in (state.before or {}).items()})
     tree.update({f"record/{k}": v for k, v in record.arrays().items()})
     for name, component in cosim.components.items():
         tree.update({f"components/{name}/{k}": v for k, v in component.checkpoint().items()})
-    write_tree(path, tree)
+    if write:
+        write_tree(path, tree)
 
 
 def read_cosim_checkpoint(path: Path, cosim, record: SignalRecord) -> MasterState:

@@ -189,15 +189,18 @@ def execute(run: Prepared, args, stop, on_progress=None) -> dict:
     are built (a scene that fails to build leaves them); return run.json's summary."""
     if run.coupled:
         from coupling.cosim import cosim_from_dict, run_cosim
-        from sph_core.distributed import launched_size
-
-        if launched_size() > 1:
-            raise UsageError(f"{args.scene}: a coupled scene runs on one process for now; start it without mpiexec")
+        from sph_core.distributed import world
 
         cosim = cosim_from_dict(run.scene, str(args.scene), args.scene.parent)
-        clear_out(args, run.out, tuple(cosim.components))
+        comm = world()
+        if comm is None or comm.rank == 0:
+            clear_out(args, run.out, tuple(cosim.components))
+        if comm is not None:
+            comm.Barrier()  # the folders cleared before any rank writes
         run_cosim(cosim, out=run.out, progress=not args.quiet, max_steps=args.steps, resume=args.resume,
                   checkpoint_every=args.checkpoint_every, stop=stop, on_progress=on_progress)
+        if comm is not None and comm.rank != 0:
+            return {}  # rank 0 wrote run.json and prints
         return json.loads((Path(run.out) / "run.json").read_text())  # written by run_cosim
     from sph_core.distributed import world
     from sph_core.run import run_scene

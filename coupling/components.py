@@ -215,11 +215,21 @@ def build_component(name: str, table: Table, base_dir: Path) -> Component:
     type_name = table.string("type")
     if type_name not in _FACTORIES:
         raise table.fail("type", type_name, f"unknown component type (known: {', '.join(component_types())})")
-    try:
-        component = _factory(type_name)(name, table, base_dir)
-    except SceneError:
-        raise
-    except ComponentError as e:
-        raise SceneError(f"{table.source}: {table.path}: {_one_line(e)}") from None
-    table.done()
-    return component
+    from sph_core.distributed import world
+
+    def build() -> Component:
+        try:
+            component = _factory(type_name)(name, table, base_dir)
+        except SceneError:
+            raise
+        except ComponentError as e:
+            raise SceneError(f"{table.source}: {table.path}: {_one_line(e)}") from None
+        table.done()
+        return component
+
+    comm = world()
+    if comm is None or type_name == "sph":  # an SPH component shares its particles over the ranks
+        return build()
+    from coupling.rank_zero import OnRankZero
+
+    return OnRankZero(comm, name, build)

@@ -248,6 +248,10 @@ def run_cosim(cosim: CoSim, out: str | Path | None = None, progress: bool = Fals
     true (sph_core.interrupt.StopRequest; Interrupted is raised then). With `resume` the run goes
     on from the checkpoint, bit for bit as if it had not stopped; end_time may have grown.
     on_progress(t, end_time), if given, is called after every macro step (kolk sweep's progress)."""
+    from sph_core.distributed import world
+    from sph_core.distributed.ranks import Quiet, World
+
+    ranks = World(world())  # on several MPI ranks: rank 0 writes; all step the master alike
     record = SignalRecord([*cosim.connections, *cosim.records])
     s = cosim.settings
     checkpoints, warning = checkpoint_plan(cosim, out, checkpoint_every)
@@ -256,16 +260,17 @@ def run_cosim(cosim: CoSim, out: str | Path | None = None, progress: bool = Fals
         raise UsageError(f"{out}: --resume: no {CHECKPOINT} there (a coupled run writes it at each snapshot)")
     log = None
     if out is not None:
-        remove_temporaries(Path(out))
+        if ranks.root:
+            remove_temporaries(Path(out))
         for name, component in cosim.components.items():
             component.set_output(Path(out) / name)
     start = read_cosim_checkpoint(path, cosim, record) if resume else None
     if out is not None:
-        log = RunLog(out, cosim.source, append=resume)
-        if warning:
+        log = RunLog(out, cosim.source, append=resume) if ranks.root else Quiet()
+        if warning and ranks.root:
             print(f"kolk: warning: {warning}", file=sys.stderr)
             log.info("warning: %s", warning)
-    bar = tqdm(total=cosim.end_time - s.start_time, unit="s", disable=not progress, file=sys.stderr,
+    bar = tqdm(total=cosim.end_time - s.start_time, unit="s", disable=not (progress and ranks.root), file=sys.stderr,
                mininterval=0.5, bar_format="{l_bar}{bar}| {n:.4g}/{total:.4g} s [{elapsed}<{remaining}]")
     t0 = time.perf_counter()
     summary = {"scene": cosim.name, "source": cosim.source, "components": sorted(cosim.components),
@@ -281,10 +286,12 @@ def run_cosim(cosim: CoSim, out: str | Path | None = None, progress: bool = Fals
     last = MasterState(first, {}, None)
     seen = {name: c.snapshots for name, c in cosim.components.items()}
     halt = False  # stop() as seen after the latest macro step, whose state the checkpoint holds
+    stop = None if stop is None else ranks.agreed(stop)
 
     def save(state: MasterState) -> None:
-        write_signals(Path(out) / SIGNALS_FILE, cosim, record)
-        write_cosim_checkpoint(path, cosim, state, record)
+        if ranks.root:
+            write_signals(Path(out) / SIGNALS_FILE, cosim, record)
+        write_cosim_checkpoint(path, cosim, state, record, write=ranks.root)  # collective on several ranks
         clock.mark()
 
     def on_step(state: MasterState) -> None:
@@ -300,9 +307,10 @@ def run_cosim(cosim: CoSim, out: str | Path | None = None, progress: bool = Fals
         ending = halt or state.n == s.steps or (max_steps is not None and state.n - first >= max_steps)
         grew = any(c.snapshots != seen[name] for name, c in cosim.components.items())
         seen.update({name: c.snapshots for name, c in cosim.components.items()})
-        if checkpoints and (ending or grew or clock.due()):
+        if checkpoints and (ending or grew or ranks.first(clock.due())):
             save(state)
 
+    failure = None
     try:
         Master(cosim.components, cosim.connections, s, cosim.records).run(
             record, on_step=on_step, start=start, max_steps=max_steps, stop=lambda: halt)
@@ -312,20 +320,27 @@ def run_cosim(cosim: CoSim, out: str | Path | None = None, progress: bool = Fals
         summary["status"] = "finished" if last.n == s.steps else stopped_status(
             t_last, f"after {last.n - first} macro steps (--steps)", checkpoints)
     except BaseException as e:
+        failure = e
         summary["status"] = failure_status(e, s.time(last.n))
         raise
     finally:
         bar.close()
+        together = ranks.together(failure)  # every rank is here: collective calls are safe
         if out is not None:
-            write_signals(Path(out) / SIGNALS_FILE, cosim, record)
+            if ranks.root:
+                write_signals(Path(out) / SIGNALS_FILE, cosim, record)
+            rss = ranks.max(peak_rss_bytes()) if together else peak_rss_bytes()
             summary.update(macro_steps=last.n - first, sim_time=s.time(last.n),
-                           wall_s=time.perf_counter() - t0, peak_rss_bytes=peak_rss_bytes(), out=str(out))
-            stats = _particle_stats(cosim)
+                           wall_s=time.perf_counter() - t0, peak_rss_bytes=rss, out=str(out))
+            if ranks.comm is not None:
+                summary["ranks"] = ranks.comm.size
+            stats = _particle_stats(cosim) if together else []
             if stats:  # the particle components' size and steps (of this run)
                 n, steps = sum(x["particles"] for x in stats), sum(x["steps"] for x in stats) - steps0
                 summary.update(particles=n, steps=steps, particle_steps_per_s=n * steps / max(summary["wall_s"], 1e-9),
                                particles_removed=sum(x["removed"] for x in stats))
-            atomic_write_json(Path(out) / "run.json", summary)
+            if ranks.root:
+                atomic_write_json(Path(out) / "run.json", summary)
             log.info("%s: %d macro steps to t = %.6g s in %.2f s, peak memory %.0f MB", summary["status"],
                      summary["macro_steps"], summary["sim_time"], summary["wall_s"], summary["peak_rss_bytes"] / 1e6)
             for x in stats:

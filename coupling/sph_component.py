@@ -53,8 +53,14 @@ class SPHComponent(Component):
         ports += [Port(f"{s}.jet_velocity", "m/s", "in", 1) for s in solver.jets.names]
         ports += [Port(m.name, UNITS[m.kind], "out", 1) for m in solver.scene.monitors]
         self._ports = ports
-        self._monitors = Monitors(solver) if solver.scene.monitors else None
+        from sph_core.distributed.ranks import Ranks
+
+        self._ranks = ranks = Ranks(solver)  # on several MPI ranks: outputs from the set gathered on rank 0
+        self._monitors = Monitors(ranks.view) if solver.scene.monitors and ranks.root else None
+        ranks.release()
         self._writer = None
+        self._snapshots, self._last_snapshot = 0, None
+        self._writes = False  # set_output called: snapshots at the start, each interval and the end
         self._next_snapshot = math.inf
         self._start, self._slopes = {}, {}
         self._started = False  # initialised or resumed: finalise then writes the last snapshot
@@ -65,26 +71,40 @@ class SPHComponent(Component):
         return self.solver.t
 
     def particle_stats(self) -> dict:
-        s = self.solver
-        return {"particles": s.particles.n, "steps": s.steps, "removed": s.removed,
+        s, r = self.solver, self._ranks
+        return {"particles": r.sum(s.owned()), "steps": s.steps, "removed": r.sum(s.removed),
                 "steps_by_threads": dict(s.tuner.steps_at) if s.tuner else {}}
 
     def set_output(self, folder: Path) -> None:
-        self._writer = RunWriter(folder, self.solver.scene.name)
+        self._writer = RunWriter(folder, self.solver.scene.name) if self._ranks.root else None
+        self._writes = True  # on every rank: snapshots are collective
+
+    def _snapshot(self) -> None:
+        """A snapshot of the whole set (gathered on rank 0 on several ranks; collective)."""
+        self._ranks.refresh()
+        if self._writer is not None:
+            self._writer.snapshot(self._ranks.view)
+        self._ranks.release()
+        self._snapshots += 1
+        self._last_snapshot = self.solver.t
 
     def initialise(self, t0: float) -> None:
         self._started = True
-        if self._writer is not None:
-            self._writer.snapshot(self.solver)
+        if self._writes:
+            self._snapshot()
             self._next_snapshot = self.solver.t + (self.solver.scene.snapshot_interval or math.inf)
 
     @property
     def snapshots(self) -> int:
-        return 0 if self._writer is None else self._writer.n_snapshots
+        return self._snapshots
 
     def checkpoint(self) -> dict:
-        """The solver's state (sph_core.checkpoint.solver_tree) and the snapshot writer's."""
-        tree = {f"solver/{k}": v for k, v in solver_tree(self.solver).items()}
+        """The solver's state (sph_core.checkpoint.solver_tree) and the snapshot writer's (on
+        several ranks: the whole set, on rank 0; collective)."""
+        solver = solver_tree(self.solver)
+        if solver is None:
+            return {}
+        tree = {f"solver/{k}": v for k, v in solver.items()}
         if self._writer is not None:
             tree.update({f"writer/{k}": np.asarray(v, dtype=float) for k, v in self._writer.records().items()})
             tree["next_snapshot"] = self._next_snapshot
@@ -93,8 +113,13 @@ class SPHComponent(Component):
     def resume(self, state: dict, start_time: float) -> None:
         restore_solver(self.solver, subtree(state, "solver"), f"checkpoint of component {self.name!r}")
         self._started = True
-        if self._writer is not None:
-            self._writer.restore(subtree(state, "writer"))
+        if self._writes:
+            writer = subtree(state, "writer")
+            if self._writer is not None:
+                self._writer.restore(writer)
+            self._snapshots = int(writer["snapshots"][0])
+            last = float(writer["last_snapshot"][0])
+            self._last_snapshot = None if math.isnan(last) else last
             self._next_snapshot = state["next_snapshot"]
 
     def ports(self) -> list[Port]:
@@ -143,13 +168,13 @@ class SPHComponent(Component):
         if bad:
             raise ComponentError(f"component {self.name!r}: non-finite state at t = {s.t:.6g} s "
                                  f"(step {s.steps}): {bad} particles")
-        if self._writer is not None and s.t >= self._next_snapshot - 1e-9:
-            self._writer.snapshot(s)
+        if self._writes and s.t >= self._next_snapshot - 1e-9:
+            self._snapshot()
             self._next_snapshot += s.scene.snapshot_interval
 
     def finalise(self) -> None:
-        if self._started and self._writer is not None and self._writer.last_time != self.solver.t:
-            self._writer.snapshot(self.solver)
+        if self._started and self._writes and self._last_snapshot != self.solver.t:
+            self._snapshot()
 
     def get_outputs(self) -> dict:
         s = self.solver
@@ -163,8 +188,11 @@ class SPHComponent(Component):
             out[f"{m.group}.displacement"] = s.walls.disp[k, : s.dim].copy()
             if m.axis is not None:
                 out[f"{m.group}.axial_force"] = float(np.dot(f, m.axis[: s.dim]))
-        if self._monitors is not None:
-            out.update(self._monitors.scene_values())
+        if self.solver.scene.monitors:
+            self._ranks.refresh()
+            values = self._monitors.scene_values() if self._monitors is not None else None
+            self._ranks.release()
+            out.update(self._ranks.first(values))
         return out
 
     def save_state(self):
@@ -198,7 +226,8 @@ def sph_scene(table, base_dir: Path):
 
 def make_sph(name: str, table, base_dir: Path) -> SPHComponent:
     """[components.<name>] type = "sph": the component of sph_scene(table), its solver built."""
+    from sph_core.distributed import world
     from sph_core.solver import Solver
 
     scene, span = sph_scene(table, base_dir)
-    return SPHComponent(Solver(scene), name=name, span=span)
+    return SPHComponent(Solver(scene, world()), name=name, span=span)

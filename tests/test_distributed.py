@@ -140,13 +140,13 @@ def test_too_many_ranks_for_the_domain_is_one_line_from_rank_0(tmp_path):
     assert len(lines) == 1 and "narrower than the kernel's reach" in lines[0] and "fewer ranks" in lines[0], lines
 
 
-def test_other_commands_and_coupled_scenes_are_refused_on_several_ranks(tmp_path):
+def test_other_commands_and_a_dry_run_are_refused_on_several_ranks(tmp_path):
     r = mpiexec(2, BIN / "kolk", "validate", "hydrostatic")
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "only `kolk run` and `kolk bench`" in r.stderr, r.stderr
     r = mpiexec(2, BIN / "kolk", "bench", "--profile")
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "run on one process" in r.stderr, r.stderr
-    r = kolk(2, ROOT / "scenes/unberthing_2d.toml", "--out", tmp_path / "c", "--until", "0.2")
-    assert r.returncode == 2 and "coupled scene runs on one process" in r.stderr, r.stderr
+    r = kolk(2, SCENE, "--out", tmp_path / "d", "--dry-run")
+    assert r.returncode == 2 and "--dry-run estimates on one process" in r.stderr, r.stderr
 
 
 def test_ranks_without_mpi4py_are_told_how_to_install_it(monkeypatch):
@@ -156,3 +156,48 @@ def test_ranks_without_mpi4py_are_told_how_to_install_it(monkeypatch):
         distributed.world()
     monkeypatch.delenv("PMI_SIZE")
     assert distributed.world() is None  # no launcher: one rank, mpi4py never imported
+
+
+def coupled_scene(tmp_path: Path) -> Path:
+    """scenes/unberthing_2d.toml with its ship swapped for the ship's FMU (built here)."""
+    from ship_dynamics.fmu_export import export_ship_fmu
+
+    fmu = export_ship_fmu(tmp_path / "ship.fmu")
+    text = (ROOT / "scenes/unberthing_2d.toml").read_text()
+    text = text.replace('type = "ship"', f'type = "fmu"\npath = "{fmu}"\n[components.ship.parameters]')
+    text = text.replace('scene = "unberthing/harbour_2d.toml"',
+                        f'scene = "{ROOT / "scenes/unberthing/harbour_2d.toml"}"')
+    path = tmp_path / "unberthing_fmu.toml"
+    path.write_text(text)
+    return path
+
+
+def assert_same_coupled(a: Path, b: Path) -> None:
+    ta, tb = series(a), series(b)
+    assert set(ta) == set(tb) and ta["time"].size == tb["time"].size
+    for name in ta:
+        scale = max(float(np.abs(ta[name]).max()), 1e-12)
+        np.testing.assert_allclose(tb[name], ta[name], rtol=0, atol=1e-7 * scale, err_msg=name)
+    last = sorted((a / "fluid" / "snapshots").glob("*.h5"))[-1].name
+    with h5py.File(a / "fluid" / "snapshots" / last) as fa, h5py.File(b / "fluid" / "snapshots" / last) as fb:
+        assert fa.attrs["time"] == fb.attrs["time"]
+        np.testing.assert_allclose(np.asarray(fb["position"]), np.asarray(fa["position"]), rtol=0, atol=1e-9)
+
+
+def test_a_coupled_run_with_an_fmu_ship_on_two_ranks_is_the_one_rank_run_and_resumes_on_one(tmp_path):
+    """The SPH component over both ranks, the FMU ship on rank 0, its signals sent to both."""
+    scene = coupled_scene(tmp_path)
+    opts = ["--dx", "0.8", "--until", "1.0"]
+    one, two, resumed = tmp_path / "one", tmp_path / "two", tmp_path / "resumed"
+    r = kolk(1, scene, *opts, "--out", one)
+    assert r.returncode == 0, r.stderr
+    r = kolk(2, scene, *opts, "--out", two, "--json")
+    assert r.returncode == 0, r.stderr
+    summary = json.loads(r.stdout)
+    assert summary["ranks"] == 2 and summary["status"] == "finished"
+    assert_same_coupled(one, two)
+    r = kolk(2, scene, *opts, "--out", resumed, "--steps", "4")
+    assert r.returncode == 0 and "stopped" in r.stdout, r.stderr
+    r = kolk(1, scene, *opts, "--out", resumed, "--resume")
+    assert r.returncode == 0 and "finished" in r.stdout, r.stderr
+    assert_same_coupled(one, resumed)

@@ -27,24 +27,62 @@ def collective_error(e: BaseException | None) -> bool:
 class AgreedStop:
     """A stop request that every rank sees at the same step: one MPI reduction a call."""
 
-    def __init__(self, stop, halo):
-        self.stop, self.halo = stop, halo
+    def __init__(self, stop, world):
+        self.stop, self.world = stop, world
 
     def __call__(self) -> bool:
-        return self.halo.any(self.stop())
+        return self.world.any(self.stop())
 
     @property
     def signum(self):
         return getattr(self.stop, "signum", None)
 
 
-class Ranks:
-    """The solver's ranks (its halo's communicator), or one rank."""
+class World:
+    """The ranks of a communicator (None: one rank): sums, maxima and decisions shared."""
+
+    def __init__(self, comm):
+        self.comm = comm
+        self.root = comm is None or comm.rank == 0
+
+    def _reduce(self, x, op: str):
+        if self.comm is None:
+            return x
+        from mpi4py import MPI
+
+        return self.comm.allreduce(x, op=getattr(MPI, op))
+
+    def sum(self, x):
+        return self._reduce(x, "SUM")
+
+    def max(self, x):
+        return self._reduce(x, "MAX")
+
+    def any(self, x) -> bool:
+        return bool(self._reduce(bool(x), "LOR"))
+
+    def first(self, x):
+        """Rank 0's value of x on every rank (a decision from its clock)."""
+        return x if self.comm is None else self.comm.bcast(x, root=0)
+
+    def agreed(self, stop):
+        """stop() made collective: true on every rank once it is true on any."""
+        return stop if self.comm is None else AgreedStop(stop, self)
+
+    def together(self, failure: BaseException | None) -> bool:
+        """Whether every rank is where this one is (no failure, or one every rank meets): then
+        collective calls are safe."""
+        return self.comm is None or collective_error(failure)
+
+
+class Ranks(World):
+    """The solver's ranks (its halo's communicator), or one rank; with the whole set on rank 0
+    for outputs."""
 
     def __init__(self, solver, view: bool = True):
         """view: gather the whole set for outputs (GatheredSolver); a bench needs none."""
         self.halo = solver.halo
-        self.root = self.halo is None or self.halo.rank == 0
+        super().__init__(None if self.halo is None else self.halo.comm)
         if self.halo is None or not view:
             self.view = solver
         else:
@@ -61,23 +99,6 @@ class Ranks:
         """The view's gathered copy freed until the next refresh."""
         if self.halo is not None:
             self.view.release()
-
-    def sum(self, x):
-        return x if self.halo is None else self.halo.sum(x)
-
-    def max(self, x):
-        return x if self.halo is None else self.halo.max(x)
-
-    def first(self, x):
-        """Rank 0's value of x on every rank (a decision from its clock)."""
-        return x if self.halo is None else self.halo.comm.bcast(x, root=0)
-
-    def agreed(self, stop):
-        """stop() made collective: true on every rank once it is true on any."""
-        return stop if self.halo is None else AgreedStop(stop, self.halo)
-
-    def together(self, failure: BaseException | None) -> bool:
-        return self.halo is None or collective_error(failure)
 
     def note(self) -> str:
         return "" if self.halo is None else f"; on {self.halo.size} MPI ranks"
