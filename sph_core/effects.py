@@ -41,6 +41,7 @@ NEEDS = {e.name: e.needs for e in TABLE if e.needs}
 CORE_FIELDS = (Field("acc", 3, KEPT), Field("drho", 0, KEPT), Field("p"), Field("p_rho2"))
 BOUNDARY_FIELDS = (Field("vel_visc", 3), Field("stress_grad", 18))  # no-slip walls, extrapolated wall stress
 SORT_BUFFERS = ("acc", "p", "p_rho2", "tau_rho2")
+READ_AFTER_SORT = ("vel_visc",)  # work arrays the step reads after the sort (the shift pass): sorted too
 FIELDS = CORE_FIELDS + BOUNDARY_FIELDS + tuple(f for e in TABLE for f in e.fields)
 
 # the bundles the kernels take (module-level classes, so numba's disk cache finds them again)

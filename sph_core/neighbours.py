@@ -397,7 +397,7 @@ class NeighbourLists:
         of its shape and dtype and the old array becomes the next buffer; the fields that are
         dead at the sort (effects.SORT_BUFFERS) serve as buffers, so the sort needs extra memory
         only for the integer and boolean arrays."""
-        from sph_core.effects import SORT_BUFFERS
+        from sph_core.effects import READ_AFTER_SORT, SORT_BUFFERS
         from sph_core.particles import STATE as PARTICLE_STATE
         from sph_core.physics.declare import CARRIED
         p = particles
@@ -410,6 +410,7 @@ class NeighbourLists:
             pool.setdefault(key, []).append(a)
         gathered = [(p, name) for name in PARTICLE_STATE] + [(self, "keys")]
         gathered += [(fields, name) for name in fields.names(CARRIED)] + [(self, "pair_count")]
+        gathered += [(fields, name) for name in READ_AFTER_SORT if fields.arrays[name].size]
         for owner, name in gathered:
             a = fields.arrays[name] if owner is fields else getattr(owner, name)
             if a.shape[0] != p.n:

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from coupling.validation import couette
 from sph_core import cases
 from sph_core.distributed import world
 from sph_core.distributed.gather import GatheredSolver
@@ -41,6 +42,7 @@ CASES = {  # name -> (scene, set-up before stepping)
                                         "louvain"), None),
     "dambreak3d": (lambda: scene_from_dict(cases.dambreak3d_dict(0.0114, WATER), "dambreak3d"), None),
     "rebalanced": (lambda: load_scene(ROOT / "scenes/dambreak_2d.toml"), always_rebalance),
+    "couette": (lambda: scene_from_dict(couette.scene_dict(0.0, 10.0, dx=0.05), "couette"), None),
     "harbour": (lambda: load_scene(ROOT / "scenes/unberthing/harbour_2d.toml", [("scene.dx", 0.8)]), harbour),
     "wavetank": (lambda: load_scene(ROOT / "scenes/wave_tank/tank.toml", [("scene.dx", 0.1)]), flap),
 }

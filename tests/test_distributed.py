@@ -69,15 +69,17 @@ def assert_same(c: dict) -> None:
 
 def test_two_ranks_step_as_one_every_effect_walls_moving_and_a_source():
     """200 steps: the 2D dam break, Louvain (water on sand, all soil effects), a 3D dam break, the
-    harbour section with its hull moving and its thruster jet on, the dam break with a skin."""
-    got = cases(2, 200, "dambreak2d", "louvain", "dambreak3d", "harbour", "skin")
-    assert [c["case"] for c in got] == ["dambreak2d", "louvain", "dambreak3d", "harbour", "skin"]
+    harbour section with its hull moving and its thruster jet on, the dam break with a skin,
+    Couette case 2 (turning walls, shifting, extrapolated wall stress)."""
+    names = ["dambreak2d", "louvain", "dambreak3d", "harbour", "skin", "couette"]
+    got = cases(2, 200, *names)
+    assert [c["case"] for c in got] == names
     for c in got:
         assert_same(c)
 
 
 def test_three_ranks_step_as_one():
-    got = cases(3, 200, "dambreak2d", "louvain", "rebalanced")
+    got = cases(3, 200, "dambreak2d", "louvain", "dambreak3d", "harbour", "rebalanced")
     for c in got:
         assert_same(c)
     assert got[-1]["rebalances"] >= 5  # new boxes every 20 steps, particles migrating to them

@@ -223,3 +223,23 @@ def test_particles_on_top_of_each_other_do_not_turn_the_state_to_nan():
     for _ in range(5):
         s.step()
     assert s.non_finite() == 0
+
+
+def test_reordering_keeps_the_no_slip_velocities_the_shift_reads(monkeypatch):
+    """Couette case 2 (shifting, no-slip walls turning, extrapolated wall stress): the shift
+    pass reads the walls' no-slip velocities after the sort, so the reordering must carry them;
+    reordering every step and never give the same flow to round-off."""
+    import sph_core.neighbours as solver_module
+    from coupling.validation import couette
+
+    runs = []
+    for every in (1, 10 ** 9):
+        monkeypatch.setattr(solver_module, "REORDER_EVERY", every)
+        s = Solver(scene_from_dict(couette.scene_dict(0.0, 10.0, dx=0.05), "couette"))
+        for _ in range(30):
+            s.step()
+        runs.append(snapshot(s))
+    (pos1, vel1, _), (pos2, vel2, _) = runs
+    assert np.abs(vel1).max() > 1.0  # the outer cylinder drives the oil
+    assert np.abs(pos1 - pos2).max() < 1e-12
+    assert np.abs(vel1 - vel2).max() < 1e-9

@@ -23,7 +23,11 @@ WALL_WEIGHT = 0.3  # a wall particle's work against a fluid one's at the start (
 BALANCE_EVERY = 20  # steps between checks of the ranks' balance
 BALANCE_SHARE = 0.1  # the boxes are cut anew when the slowest rank's work is this share above the mean
 GROWTH = 1.1  # spare rows of a rank's arrays, for ghosts and arrivals without copying
-MOVED = ("pos", "vel", "rho")  # what changes between list rebuilds: refreshed at every step
+MOVED = ("pos", "vel", "rho")
+# a ghost's arrays that no pass reads before the step computes or refreshes them (acceleration,
+# drho/dt, XSPH, pressure and stresses, shift, gradient correction and wall stress gradient),
+# and the one only its owner's lists use: zeros at a rebuild, not sent
+NOT_SENT = ("acc", "drho", "xsph_dv", "p", "p_rho2", "tau_rho2", "shift_dv", "corr", "stress_grad", "needs_acc")  # what changes between list rebuilds: refreshed at every step
 
 
 def exchange(comm, a: np.ndarray, send: np.ndarray, counts: np.ndarray, recv_counts: np.ndarray) -> np.ndarray:
@@ -266,12 +270,15 @@ class Halo:
         self.send, self.counts = self.boxes.halo(p.pos, self.rank, self.reach)
         self.recv_counts = np.empty(self.size, np.int64)
         self.comm.Alltoall(self.counts, self.recv_counts)
-        n_own = p.n
+        n_own, n_ghosts = p.n, int(self.recv_counts.sum())
         for owner, name in self._arrays(solver):
             a = self._get(owner, name)
-            self._append(owner, name, a, n_own, self._exchange(a, self.send, self.counts, self.recv_counts, "rebuild"))
+            if name in NOT_SENT or owner is solver.neighbours:
+                rows = np.zeros((n_ghosts,) + a.shape[1:], a.dtype)
+            else:
+                rows = self._exchange(a, self.send, self.counts, self.recv_counts, "rebuild")
+            self._append(owner, name, a, n_own, rows)
         self._resized(solver)
-        solver.neighbours.pair_count[n_own:] = 0
 
     # --- checkpoints ---------------------------------------------------------------------
     def gathered_state(self, solver) -> dict | None:
