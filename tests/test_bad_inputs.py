@@ -431,7 +431,9 @@ SHIPPED = sorted(str(p.relative_to(ROOT)) for folder in ("scenes", "coupling/sce
 class _UnbuiltSolver:
     """What SPHComponent reads of a solver to list its ports, without building any particles."""
 
-    def __init__(self, scene):
+    halo = None  # one rank
+
+    def __init__(self, scene, comm=None):
         self.scene, self.dim = scene, scene.dim
         self.jets = type("Jets", (), {"names": [x.name for x in scene.sources]})()
 
