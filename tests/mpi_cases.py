@@ -61,24 +61,23 @@ def forces(solver):
 def run(name: str, steps: int, comm):
     make, setup = CASES[name]
     scene = make()
-    serial = None
-    if comm.rank == 0:
-        s = Solver(scene)
+
+    def stepped(comm_or_none) -> Solver:
+        s = Solver(scene, comm_or_none)
         for g in s.groups:
             s.want_force(g)
         if setup:
             setup(s)
         for _ in range(steps):
             s.step()
+        return s
+
+    serial = None
+    if comm.rank == 0:
+        s = stepped(None)
         serial = (state(s), forces(s))
     comm.Barrier()
-    d = Solver(scene, comm)
-    for g in d.groups:
-        d.want_force(g)
-    if setup:
-        setup(d)
-    for _ in range(steps):
-        d.step()
+    d = stepped(comm)
     f = forces(d)
     g = GatheredSolver(d)
     if comm.rank != 0:

@@ -17,22 +17,22 @@ SIZE_VARIABLES = ("PMI_SIZE", "OMPI_COMM_WORLD_SIZE", "PMIX_SIZE")
 RANK_VARIABLES = ("PMI_RANK", "OMPI_COMM_WORLD_RANK", "PMIX_RANK")
 
 
-def launched_size() -> int:
-    """How many ranks the launcher started, from its environment (1 without a launcher)."""
-    for name in SIZE_VARIABLES:
+def _launcher_number(names, default: int) -> int:
+    for name in names:
         value = os.environ.get(name, "")
         if value.isdigit():
             return int(value)
-    return 1
+    return default
+
+
+def launched_size() -> int:
+    """How many ranks the launcher started, from its environment (1 without a launcher)."""
+    return _launcher_number(SIZE_VARIABLES, 1)
 
 
 def launched_rank() -> int:
     """This process's rank in the launcher's job (0 without a launcher)."""
-    for name in RANK_VARIABLES:
-        value = os.environ.get(name, "")
-        if value.isdigit():
-            return int(value)
-    return 0
+    return _launcher_number(RANK_VARIABLES, 0)
 
 
 def abort(code: int) -> None:
