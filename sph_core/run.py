@@ -8,8 +8,8 @@ from pathlib import Path
 from tqdm import tqdm
 
 from sph_core.atomic import atomic_write_json, remove_temporaries
-from sph_core.distributed.ranks import Quiet, Ranks
 from sph_core.checkpoint import CHECKPOINT, CheckpointClock, read_checkpoint, stopped_status, write_checkpoint
+from sph_core.distributed.ranks import Quiet, Ranks
 from sph_core.interrupt import Interrupted, failure_status
 from sph_core.monitors import Monitors
 from sph_core.output import RunWriter
@@ -73,6 +73,7 @@ def run_scene(scene: Scene, out: str | Path, *, max_steps: int | None = None,
                bar_format="{l_bar}{bar}| {n:.4g}/{total:.4g} s [{elapsed}<{remaining}{postfix}]")
     last_dt = solver.stable_dt()
     k_snap = k_mon = 1  # output times are k * interval, not sums of intervals (no drift)
+
     def sample() -> None:
         ranks.refresh()
         if ranks.root:
