@@ -14,8 +14,8 @@ import numpy as np
 from mpi4py import MPI
 from mpi4py.util.dtlib import from_numpy_dtype
 
-from sph_core.distributed.decompose import Boxes, rcb
-from sph_core.neighbours import cell_keys, counting_sort, max_displacement
+from sph_core.distributed.decompose import rcb
+from sph_core.neighbours import any_outside, cell_keys, counting_sort, max_displacement
 from sph_core.particles import STATE as PARTICLE_STATE
 from sph_core.physics.declare import CARRIED, KEPT
 
@@ -86,10 +86,8 @@ class Halo:
     @staticmethod
     def _arrays(solver) -> list:
         """(owner, name) of every per-particle array that travels with a particle."""
-        from sph_core.particles import STATE
-
         p, f, nb = solver.particles, solver.fields, solver.neighbours
-        out = [(p, name) for name in STATE]
+        out = [(p, name) for name in PARTICLE_STATE]
         out += [(f, name) for name, a in f.arrays.items() if a.shape[0] == p.n and a.size]
         if nb.pair_count.size == p.n:
             out.append((nb, "pair_count"))
@@ -120,9 +118,6 @@ class Halo:
             nb.keys, nb.order = np.empty(n, np.int32), np.empty(n, np.int32)
         nb.scratch.clear()
         solver.fields.resize(n)
-
-    def _keep(self, solver, keep: np.ndarray) -> None:
-        self._apply(solver, lambda a: a[keep])
 
     # --- exchanges -------------------------------------------------------------------
     @property
@@ -180,8 +175,6 @@ class Halo:
 
     def update(self, solver, steps: int) -> None:
         """After the drift: a rebuild, or (lists still valid) the moved ghost state refreshed."""
-        from sph_core.neighbours import any_outside
-
         p = solver.particles
         self._count_work()
         lo, hi = solver._domain
