@@ -100,11 +100,8 @@ class SPHComponent(Component):
 
     def checkpoint(self) -> dict:
         """The solver's state (sph_core.checkpoint.solver_tree) and the snapshot writer's (on
-        several ranks: the whole set, on rank 0; collective)."""
-        solver = solver_tree(self.solver)
-        if solver is None:
-            return {}
-        tree = {f"solver/{k}": v for k, v in solver.items()}
+        several ranks the arrays are gathered on rank 0 as write_tree writes them)."""
+        tree = {f"solver/{k}": v for k, v in solver_tree(self.solver).items()}
         if self._writer is not None:
             tree.update({f"writer/{k}": np.asarray(v, dtype=float) for k, v in self._writer.records().items()})
             tree["next_snapshot"] = self._next_snapshot

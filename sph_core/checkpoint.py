@@ -59,12 +59,22 @@ def stopped_status(t: float, why: str, checkpoint: bool = True) -> str:
 
 
 def write_tree(path: Path, tree: dict) -> None:
-    """{name: array, number or str} to an HDF5 file, one dataset each (a name may hold "/"), atomically."""
+    """{name: array, number or str} to an HDF5 file, one dataset each (a name may hold "/"), atomically.
+    A value may be a callable giving it, called just before it is written (a gather over MPI
+    ranks: one array in memory at a time)."""
     def write(p):
         with h5py.File(p, "w") as f:
             for name, value in tree.items():
-                f.create_dataset(name, data=value)
+                f.create_dataset(name, data=value() if callable(value) else value)
     atomic_path_write(Path(path), write)
+
+
+def drain(tree: dict) -> None:
+    """On the MPI ranks that do not write: the tree's callables called in write_tree's order
+    (each is their part of a collective gather)."""
+    for value in tree.values():
+        if callable(value):
+            value()
 
 
 def read_tree(path: Path) -> dict:
@@ -105,11 +115,10 @@ def subtree(tree: dict, prefix: str) -> dict:
     return {k[n:]: v for k, v in tree.items() if k.startswith(prefix + "/")}
 
 
-def solver_tree(solver) -> dict | None:
-    """The solver's state (save_state) and its scene's fingerprint, for write_tree (None on MPI
-    ranks other than 0, which hand their particles to rank 0)."""
-    state = solver.save_state()
-    return None if state is None else {"scene": fingerprint(solver.scene), **state}
+def solver_tree(solver) -> dict:
+    """The solver's state (save_state) and its scene's fingerprint, for write_tree (on several
+    MPI ranks with gathering callables: write_tree on rank 0, drain on the others)."""
+    return {"scene": fingerprint(solver.scene), **solver.save_state()}
 
 
 def restore_solver(solver, tree: dict, path: Path) -> None:
@@ -127,12 +136,12 @@ def restore_solver(solver, tree: dict, path: Path) -> None:
 def write_checkpoint(path: Path, solver, records: dict) -> None:
     """The solver's state and `records` (name -> numbers; a name may hold "/") to `path`,
     atomically."""
-    state = solver_tree(solver)
-    if state is None:
-        return
-    tree = {f"state/{k}": v for k, v in state.items()}
-    tree.update({f"records/{k}": np.asarray(v, dtype=float) for k, v in records.items()})
-    write_tree(path, tree)
+    tree = {f"state/{k}": v for k, v in solver_tree(solver).items()}
+    tree.update({f"records/{k}": np.asarray(v, dtype=float) for k, v in (records or {}).items()})  # None: not rank 0
+    if solver.halo is None or solver.halo.rank == 0:
+        write_tree(path, tree)
+    else:
+        drain(tree)
 
 
 def read_checkpoint(path: Path, solver) -> dict:

@@ -123,7 +123,7 @@ class Solver:
     # --- state ------------------------------------------------------------------
     def save_state(self) -> dict:
         """A copy of everything the next steps depend on, for restore_state (on several ranks: the
-        whole set on rank 0, None on the others; collective)."""
+        whole set, its arrays gathered on rank 0 when called: Halo.gathered_state)."""
         if self.halo is not None:
             return self.halo.gathered_state(self)
         p = self.particles

@@ -42,6 +42,7 @@ class GatheredSolver:
         self.refresh()
 
     def refresh(self) -> None:
+        self.release()  # the old copy goes before the new one comes
         s, n = self.solver, self.solver.owned()
         self.t, self.steps = s.t, s.steps
         ids = gather_rows(self.comm, s.particles.ids[:n])

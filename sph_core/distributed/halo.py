@@ -274,10 +274,12 @@ class Halo:
         self._resized(solver)
 
     # --- checkpoints ---------------------------------------------------------------------
-    def gathered_state(self, solver) -> dict | None:
-        """Solver.save_state of the whole set on rank 0, ordered by particle id, without the
-        neighbour lists (a restore builds them), so that any number of ranks can restore it;
-        None on the other ranks. Collective."""
+    def gathered_state(self, solver) -> dict:
+        """Solver.save_state of the whole set, ordered by particle id, without the neighbour
+        lists (a restore builds them), so that any number of ranks can restore it. Its particle
+        arrays are callables that gather one array on rank 0 (None elsewhere): collective, every
+        rank calls them in the dict's order (checkpoint.write_tree on rank 0, drain elsewhere),
+        so rank 0 holds one gathered array at a time."""
         from sph_core.distributed.gather import gather_rows
 
         f = solver.fields
@@ -285,17 +287,17 @@ class Halo:
         names += [(f, name) for name in f.names(CARRIED, KEPT)] + [(solver.neighbours, "pair_count")]
         ids = gather_rows(self.comm, solver.particles.ids[: self.n_own])
         order = np.argsort(ids, kind="stable") if self.rank == 0 else None
-        state = {}
-        for owner, name in names:  # one array at a time: rank 0 holds the set once, plus one array
-            got = gather_rows(self.comm, self._get(owner, name)[: self.n_own])
-            if self.rank == 0:
-                state[name] = got[order]
-        removed = self.sum(solver.removed)
-        if self.rank != 0:
-            return None
+
+        def gathered(owner, name):
+            def gather():
+                got = gather_rows(self.comm, self._get(owner, name)[: self.n_own])
+                return got[order] if self.rank == 0 else None
+            return gather
+
+        state = {name: gathered(owner, name) for owner, name in names}
         state |= solver.walls.state()
         state["source_speed"] = solver.jets.speed.copy()
-        state["t"], state["steps"], state["removed"] = solver.t, solver.steps, removed
+        state["t"], state["steps"], state["removed"] = solver.t, solver.steps, self.sum(solver.removed)
         state["last_reorder"] = solver.neighbours.last_reorder
         return state
 
