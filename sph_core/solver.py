@@ -231,8 +231,7 @@ class Solver:
 
     def stable_dt(self) -> float:
         p, f, n = self.particles, self.fields, self.owned()
-        mu = f.mu_eff[:n] if f.mu_eff.size else f.mu_eff
-        dt = stable_dt(f.acc[:n], mu, p.rho[:n], p.movable[:n], self.h, self.eos.c, self.fx.viscosity is not None)
+        dt = stable_dt(f.acc[:n], f.mu_eff[:n], p.rho[:n], p.movable[:n], self.h, self.eos.c, self.fx.viscosity is not None)
         return dt if self.halo is None else self.halo.min(dt)
 
     def step(self, dt: float | None = None) -> float:

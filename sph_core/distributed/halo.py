@@ -59,16 +59,8 @@ class Halo:
         self.send = np.zeros(0, np.int64)  # owned rows sent as ghosts, grouped by destination
         self.counts = np.zeros(self.size, np.int64)
         self.recv_counts = np.zeros(self.size, np.int64)
-        self.bytes_sent = {"refresh": 0, "rebuild": 0}  # bytes this rank sent to other ranks
-        self.migrated = 0  # particles that came to this rank from others
-        self.rebuilds = 0
-        self.rebalances = 0
         self.balance_share = BALANCE_SHARE
-        self.work_s = 0.0  # this rank's seconds of own work (not exchanging, not waiting) since the check
-        self._since_check = 0
-        self._last_update = None  # (wall time, exchange_s + wait_s) at the last update
-        self.exchange_s = 0.0  # seconds in halo exchanges
-        self.wait_s = 0.0  # seconds in global reductions
+        self.reset_counters()
         p, s = particles, scene
         mine = np.arange(p.n) % self.size == self.rank  # the full set is on every rank: a share each
         self.boxes = rcb(comm, p.pos[mine], self.weights(p)[mine], np.asarray(s.domain[0], float),
@@ -343,7 +335,10 @@ class Halo:
         return bool(self._reduce(bool(x), MPI.LOR))
 
     def reset_counters(self) -> None:
-        """Exchange and reduction timers, byte and migration counts from zero (after a warm-up)."""
+        """Timers and counts from zero (at the start, and after a bench's warm-up): seconds in
+        halo exchanges and in global reductions, bytes sent to other ranks, particles that came
+        from them, list rebuilds, rebalances, and this rank's own work since the balance check
+        with (wall time, exchange + wait seconds) at the last update."""
         self.exchange_s = self.wait_s = 0.0
         self.bytes_sent = {"refresh": 0, "rebuild": 0}
         self.migrated = self.rebuilds = self.rebalances = 0
