@@ -55,9 +55,8 @@ class SPHComponent(Component):
         self._ports = ports
         from sph_core.distributed.ranks import Ranks
 
-        self._ranks = ranks = Ranks(solver)  # on several MPI ranks: outputs from the set gathered on rank 0
-        self._monitors = Monitors(ranks.view) if solver.scene.monitors and ranks.root else None
-        ranks.release()
+        self._ranks = Ranks(solver)  # on several MPI ranks: snapshots gathered on rank 0, monitors reduced
+        self._monitors = Monitors(solver) if solver.scene.monitors else None
         self._writer = None
         self._snapshots, self._last_snapshot = 0, None
         self._writes = False  # set_output called: snapshots at the start, each interval and the end
@@ -81,10 +80,7 @@ class SPHComponent(Component):
 
     def _snapshot(self) -> None:
         """A snapshot of the whole set (gathered on rank 0 on several ranks; collective)."""
-        self._ranks.refresh()
-        if self._writer is not None:
-            self._writer.snapshot(self._ranks.view)
-        self._ranks.release()
+        self._ranks.snapshot(self._writer)
         self._snapshots += 1
         self._last_snapshot = self.solver.t
 
@@ -185,11 +181,8 @@ class SPHComponent(Component):
             out[f"{m.group}.displacement"] = s.walls.disp[k, : s.dim].copy()
             if m.axis is not None:
                 out[f"{m.group}.axial_force"] = float(np.dot(f, m.axis[: s.dim]))
-        if self.solver.scene.monitors:
-            self._ranks.refresh()
-            values = self._monitors.scene_values() if self._monitors is not None else None
-            self._ranks.release()
-            out.update(self._ranks.first(values))
+        if self._monitors is not None:
+            out.update(self._monitors.scene_values())  # collective
         return out
 
     def save_state(self):

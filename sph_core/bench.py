@@ -140,7 +140,7 @@ def bench(particles: int = 20000, off: str = "", threads: int | None = None, sim
     solver = warmed_solver(case, particles, off, threads, warmup_steps, skin, comm)
     compile_s = time.perf_counter() - t0
     steps0, t_sim0 = solver.steps, solver.t
-    ranks = Ranks(solver, view=False)
+    ranks = Ranks(solver)
     if comm is not None:
         solver.halo.reset_counters()
         comm.Barrier()

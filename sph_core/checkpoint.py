@@ -16,7 +16,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from sph_core.atomic import atomic_path_write
+from sph_core.output import write_h5
 from sph_core.scene import Scene
 from sph_core.schema import SceneError
 
@@ -59,14 +59,9 @@ def stopped_status(t: float, why: str, checkpoint: bool = True) -> str:
 
 
 def write_tree(path: Path, tree: dict) -> None:
-    """{name: array, number or str} to an HDF5 file, one dataset each (a name may hold "/"), atomically.
-    A value may be a callable giving it, called just before it is written (a gather over MPI
-    ranks: one array in memory at a time)."""
-    def write(p):
-        with h5py.File(p, "w") as f:
-            for name, value in tree.items():
-                f.create_dataset(name, data=value() if callable(value) else value)
-    atomic_path_write(Path(path), write)
+    """{name: array, number or str} to an HDF5 file, one dataset each (a name may hold "/"), atomically;
+    a value may be a callable giving it (output.write_h5)."""
+    write_h5(Path(path), tree, {})
 
 
 def drain(tree: dict) -> None:

@@ -109,22 +109,23 @@ def _level(pos, vol, points, p, up, order, start, lo, nx, ny, h, sigma, dz, z_fl
 
 
 @njit(cache=True, parallel=True)
-def levels(pos, vol, select, points, h, sigma, dz, on_floor):
+def levels(pos, vol, select, points, h, sigma, dz, on_floor, bottom):
     """Level of the selected particles' top above each horizontal point (points: (m, dim - 1),
     the vertical axis is the last of pos's first dim columns); nan where there is none. With
-    on_floor (a bed), the column must stand on the material's lowest level anywhere: a clump
-    above a spot eroded down to the floor is no bed."""
+    on_floor (a bed), the column must stand on the material's lowest level anywhere (bottom, or
+    the selected particles' lowest where it is nan): a clump above a spot eroded down to the
+    floor is no bed."""
     up = points.shape[1]
     lo = np.full(2, np.inf)
     hi = np.full(2, -np.inf)
-    bottom = np.inf
+    lowest_selected = np.inf
     for i in range(pos.shape[0]):
         if select[i]:
-            bottom = min(bottom, pos[i, up])
+            lowest_selected = min(lowest_selected, pos[i, up])
             for a in range(up):
                 lo[a] = min(lo[a], pos[i, a])
                 hi[a] = max(hi[a], pos[i, a])
-    z_floor = bottom if on_floor else np.nan
+    z_floor = (lowest_selected if math.isnan(bottom) else bottom) if on_floor else np.nan
     out = np.full(points.shape[0], np.nan)
     if not lo[0] <= hi[0]:
         return out  # nothing selected
@@ -146,12 +147,30 @@ def lowest(pos, select, up):
     return bottom
 
 
+@njit(cache=True)
+def near_line(pos, select, point, h):
+    """The selected particles within h of the vertical line through the horizontal point: the
+    only ones a level there reads (levels())."""
+    near = np.zeros(select.size, np.bool_)
+    for i in range(select.size):
+        if select[i]:
+            d2 = 0.0
+            for a in range(point.size):
+                d2 += (pos[i, a] - point[a]) ** 2
+            near[i] = d2 < h * h
+    return near
+
+
 def floor_level(pos, select, dim: int, dx: float) -> float:
-    """Top of the fixed floor under a bed of the selected particles: half a spacing below the
-    lowest particle centre (a lattice of spacing dx resting on the floor); nan when none is
-    selected. The level of a bed eroded down to the floor (levels(): nan there)."""
-    bottom = lowest(np.ascontiguousarray(pos, dtype=np.float64), np.ascontiguousarray(select, dtype=np.bool_),
-                    dim - 1)
+    """Top of the fixed floor under a bed of the selected particles (floor_top of their lowest)."""
+    return floor_top(lowest(np.ascontiguousarray(pos, dtype=np.float64), np.ascontiguousarray(select, dtype=np.bool_),
+                            dim - 1), dx)
+
+
+def floor_top(bottom: float, dx: float) -> float:
+    """Top of the fixed floor under a bed whose lowest particle centre is at bottom: half a
+    spacing below it (a lattice of spacing dx resting on the floor); nan when there is none
+    (bottom inf). The level of a bed eroded down to the floor (levels(): nan there)."""
     return bottom - 0.5 * dx if math.isfinite(bottom) else math.nan
 
 
@@ -165,11 +184,11 @@ def at_floor(level, level0, floor: float) -> np.ndarray:
 
 
 def level_points(pos, vol, select, points, dim: int, h: float, sigma: float, dz: float,
-                 on_floor: bool = False) -> np.ndarray:
+                 on_floor: bool = False, bottom: float = math.nan) -> np.ndarray:
     """levels() for particle arrays of a dim-D run (pos: (n, >= dim); columns past dim are not
     read) and horizontal points (m, dim - 1) or one point, as contiguous arrays (no copy of
     arrays that already are)."""
     pts = np.asarray(points, dtype=np.float64).reshape(-1, dim - 1)
     return levels(np.ascontiguousarray(pos, dtype=np.float64),
                   np.ascontiguousarray(vol, dtype=np.float64), np.ascontiguousarray(select, dtype=np.bool_),
-                  np.ascontiguousarray(pts), float(h), float(sigma), float(dz), bool(on_floor))
+                  np.ascontiguousarray(pts), float(h), float(sigma), float(dz), bool(on_floor), float(bottom))

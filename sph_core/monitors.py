@@ -8,12 +8,13 @@ the scour the depth to the floor, the deepest it can read."""
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 from numba import njit
 
 from sph_core.kernel import w
-from sph_core.levels import at_floor, floor_level, level_points
+from sph_core.levels import at_floor, floor_top, level_points, lowest, near_line
 
 
 @njit(cache=True)
@@ -34,9 +35,9 @@ def extent_max(pos, mat, group, axis, material, lo, hi):
 
 
 @njit(cache=True)
-def shepard_value(pos, value, mass, rho, group, mat, material, point, h, sigma):
-    """Shepard-normalised SPH interpolation sum_j f_j W_j V_j / sum_j W_j V_j of
-    fluid particles at `point`; nan when no fluid particle is within h."""
+def shepard_sums(pos, value, mass, rho, group, mat, material, point, h, sigma):
+    """(sum_j f_j W_j V_j, sum_j W_j V_j) over fluid particles at `point`: their ratio is the
+    Shepard-normalised SPH interpolation (nan when no fluid particle is within h)."""
     num = 0.0
     den = 0.0
     for i in range(group.size):
@@ -50,7 +51,7 @@ def shepard_value(pos, value, mass, rho, group, mat, material, point, h, sigma):
         wv = w(math.sqrt(r2), h, sigma) * mass[i] / rho[i]
         num += value[i] * wv
         den += wv
-    return num / den if den > 0.0 else math.nan
+    return num, den
 
 
 @njit(cache=True)
@@ -72,10 +73,15 @@ UNITS = {"extent": "m", "surface": "m", "bed": "m", "scour": "m", "pressure": "P
 
 
 class Monitors:
-    """Evaluates the standard monitors and a scene's [[monitors]] on a solver."""
+    """Evaluates the standard monitors and a scene's [[monitors]] on a solver. On several MPI
+    ranks every rank calls it at once and gets the same values: sums and extremes are reduced
+    over the ranks, and a level is found on rank 0 from the particles near its vertical line."""
 
     def __init__(self, solver):
+        from sph_core.distributed.ranks import World
+
         self.solver = solver
+        self.world = World(None if solver.halo is None else solver.halo.comm)
         s = solver.scene
         self.specs = []
         for m in s.monitors:
@@ -89,25 +95,40 @@ class Monitors:
         # their soil material -> the floor's top under it
         beds = [spec for spec in self.specs if spec[1] in ("bed", "scour")]
         self.bed0 = {spec[0]: self._column(spec) for spec in beds}
-        self.floor = {spec[2]: floor_level(solver.particles.pos, self._select(spec[2]), s.dim, s.dx)
-                      for spec in beds}
+        self.floor = {spec[2]: floor_top(self._lowest(spec[2]), s.dx) for spec in beds}
+
+    def _owned(self):
+        """The particle arrays' owned rows (all of them on one rank): views."""
+        p, n = self.solver.particles, self.solver.owned()
+        return SimpleNamespace(**{name: getattr(p, name)[:n] for name in ("pos", "vel", "mass", "rho", "mat", "group")})
 
     def _select(self, mat: int) -> np.ndarray:
-        """Mobile particles of material mat (any when mat < 0)."""
-        p = self.solver.particles
+        """Mobile owned particles of material mat (any when mat < 0)."""
+        p = self._owned()
         select = p.group < 0
         if mat >= 0:
             select &= p.mat == mat
         return select
 
+    def _lowest(self, mat: int) -> float:
+        """Lowest particle centre of material mat over all ranks (inf where there is none)."""
+        return self.world.min(lowest(self._owned().pos, self._select(mat), self.solver.dim - 1))
+
     def _column(self, spec) -> float:
         """Top of the spec's material (any fluid when none) above its point (sph_core.levels):
         for a soil its bed, where a few grains thrown up into the water do not count; nan where
-        there is none (for a soil: no column standing on the floor)."""
+        there is none (for a soil: no column standing on the floor). Found on rank 0 from the
+        particles within h of the vertical line, the whole set's lowest as the floor."""
         s, (_, kind, mat, point) = self.solver, spec
-        p = s.particles
-        return float(level_points(p.pos, p.mass / p.rho, self._select(mat), point, s.dim, s.h, s.kernel.sigma,
-                                  LEVEL_STEP * s.scene.dx, on_floor=kind != "surface")[0])
+        p, select, on_floor = self._owned(), self._select(spec[2]), kind != "surface"
+        near = near_line(p.pos, select, point, s.h)
+        bottom = self._lowest(mat) if on_floor else math.nan
+        pos, vol = self.world.gather_rows(p.pos[near]), self.world.gather_rows(p.mass[near] / p.rho[near])
+        level = None
+        if self.world.root:
+            level = float(level_points(pos, vol, np.ones(len(pos), np.bool_), point, s.dim, s.h, s.kernel.sigma,
+                                       LEVEL_STEP * s.scene.dx, on_floor=on_floor, bottom=bottom)[0])
+        return self.world.first(level)
 
     def _level(self, spec) -> float:
         """_column(), but the floor's top (at the start) where sph_core.levels.at_floor says the
@@ -124,31 +145,32 @@ class Monitors:
                 **{spec[0]: UNITS[spec[1]] for spec in self.specs}}
 
     def values(self, dt: float) -> dict:
-        s = self.solver
-        p = s.particles
+        s, p = self.solver, self._owned()
         ke, vmax = fluid_energy(p.vel, p.mass, p.group)
-        out = {"kinetic_energy": ke, "max_speed": vmax, "dt": dt, "steps": float(s.steps)}
+        out = {"kinetic_energy": self.world.sum(ke), "max_speed": self.world.max(vmax), "dt": dt,
+               "steps": float(s.steps)}
         out.update(self.scene_values())
         return out
 
     def scene_values(self) -> dict:
         """The scene's [[monitors]] by name."""
-        s = self.solver
-        p = s.particles
+        s, p = self.solver, self._owned()
         out = {}
         pressure = None
         for spec in self.specs:
             if spec[1] == "extent":
                 _, _, mat, axis, lo, hi = spec
-                out[spec[0]] = extent_max(p.pos, p.mat, p.group, axis, mat, lo, hi)
+                out[spec[0]] = self.world.max(extent_max(p.pos, p.mat, p.group, axis, mat, lo, hi))
             elif spec[1] in ("surface", "bed"):
                 out[spec[0]] = self._level(spec)
             elif spec[1] == "scour":
                 out[spec[0]] = self.bed0[spec[0]] - self._level(spec)
             else:
                 if pressure is None:
-                    pressure = s.pressure()
+                    pressure = s.pressure()[: s.owned()]
                 _, _, mat, point = spec
-                out[spec[0]] = shepard_value(p.pos, pressure, p.mass, p.rho, p.group, p.mat, mat,
-                                             point, s.h, s.kernel.sigma)
+                num, den = shepard_sums(p.pos, pressure, p.mass, p.rho, p.group, p.mat, mat, point, s.h,
+                                        s.kernel.sigma)
+                num, den = self.world.sum(num), self.world.sum(den)
+                out[spec[0]] = num / den if den > 0.0 else math.nan
         return out

@@ -14,10 +14,13 @@ from sph_core.atomic import atomic_path_write
 
 
 def write_h5(path: Path, datasets: dict, attrs: dict) -> None:
+    """Datasets (a name may hold "/") and attributes to an HDF5 file, atomically. A dataset may be
+    a callable giving it, called just before it is written (a gather over MPI ranks: one array
+    in memory at a time)."""
     def write(p):
         with h5py.File(p, "w") as f:
             for k, v in datasets.items():
-                f.create_dataset(k, data=v)
+                f.create_dataset(k, data=v() if callable(v) else v)
             for k, v in attrs.items():
                 f.attrs[k] = v
     atomic_path_write(path, write)
@@ -27,6 +30,23 @@ def level_probes(scene) -> dict:
     """{name: {kind, material, point}} of the scene's bed, scour and surface monitors."""
     return {m.name: {"kind": m.kind, "material": m.material, "point": list(m.point)}
             for m in scene.monitors if m.kind in ("bed", "scour", "surface")}
+
+
+def snapshot_columns(solver) -> dict:
+    """A snapshot's datasets as callables, one array each, in particle-id order
+    (gather.in_id_order: on several MPI ranks collective, gathered on rank 0)."""
+    from sph_core.distributed.gather import in_id_order
+
+    p, d, n, f = solver.particles, solver.dim, solver.owned(), solver.fields
+    columns = {
+        "position": lambda: p.pos[:n, :d], "velocity": lambda: p.vel[:n, :d], "density": lambda: p.rho[:n],
+        "mass": lambda: p.mass[:n], "pressure": lambda: solver.pressure()[:n], "material": lambda: p.mat[:n],
+        "wall_group": lambda: p.group[:n], "viscosity": lambda: f.mu_eff[:n] if f.mu_eff.size else np.zeros(n),
+        "phase": lambda: solver.phase()[:n],
+    }
+    if f.conc.size:
+        columns["concentration"] = lambda: f.conc[:n]
+    return in_id_order(solver, columns)
 
 
 class RunWriter:
@@ -49,17 +69,10 @@ class RunWriter:
         is 0 water, 1 suspension, 2 soil (Solver.phase), and with the suspension model the
         soil concentration of eq. 16 is written too. Attributes name the soil materials and the
         scene's level probes (bed, scour, surface monitors: kind, material, point), for reports."""
-        p, d = solver.particles, solver.dim
-        order = np.argsort(p.ids) if np.any(np.diff(p.ids) < 0) else slice(None)  # gathered sets come sorted
-        mu = solver.fields.mu_eff[order] if solver.fields.mu_eff.size else np.zeros(p.n)
-        data = {
-            "position": p.pos[order, :d], "velocity": p.vel[order, :d], "density": p.rho[order],
-            "mass": p.mass[order],
-            "pressure": solver.pressure()[order], "material": p.mat[order],
-            "wall_group": p.group[order], "viscosity": mu, "phase": solver.phase()[order],
-        }
-        if solver.fields.conc.size:
-            data["concentration"] = solver.fields.conc[order]
+        d = solver.dim
+        data = snapshot_columns(solver)
+        if solver.scene.vtk:
+            data = {k: get() for k, get in data.items()}  # a ParaView file takes them all at once
         attrs = {"time": solver.t, "step": solver.steps, "dx": solver.scene.dx, "dim": d,
                  "scene": self.scene_name,
                  "materials": json.dumps([m.name for m in solver.scene.materials]),

@@ -48,8 +48,7 @@ def run_scene(scene: Scene, out: str | Path, *, max_steps: int | None = None,
         raise UsageError(f"{out}: --resume: no {CHECKPOINT} there (a run writes it at each snapshot)")
     solver = solver or Solver(scene)
     ranks = Ranks(solver)  # on several MPI ranks rank 0 writes; the others step with it
-    view = ranks.view  # the whole particle set (gathered on rank 0 at outputs, sph_core.distributed)
-    monitors = Monitors(view) if ranks.root else None  # at the start's state: scour is measured from the start's bed
+    monitors = Monitors(solver)  # at the start's state: scour is measured from the start's bed
     records = read_checkpoint(checkpoint, solver) if resume else None
     if resume and solver.t > scene.end_time * (1 + SAME_TIME):
         raise UsageError(f"{out}: --resume: the checkpoint is at t = {solver.t:.6g} s, past the end time "
@@ -75,16 +74,11 @@ def run_scene(scene: Scene, out: str | Path, *, max_steps: int | None = None,
     k_snap = k_mon = 1  # output times are k * interval, not sums of intervals (no drift)
 
     def sample() -> None:
-        ranks.refresh()
-        if ranks.root:
-            writer.sample(solver.t, monitors.values(last_dt))
-        ranks.release()
+        writer.sample(solver.t, monitors.values(last_dt))  # collective
 
     def snapshot() -> None:
         nonlocal last_snapshot
-        ranks.refresh()
-        writer.snapshot(view)
-        ranks.release()
+        ranks.snapshot(writer)
         last_snapshot = solver.t
 
     last_snapshot = None

@@ -13,7 +13,8 @@ import numpy as np
 from coupling.validation import couette
 from sph_core import cases
 from sph_core.distributed import world
-from sph_core.distributed.gather import GatheredSolver
+from sph_core.distributed import gather
+from sph_core.monitors import Monitors
 from sph_core.scene import load_scene, scene_from_dict
 from sph_core.solver import Solver
 
@@ -49,9 +50,17 @@ CASES = {  # name -> (scene, set-up before stepping)
 
 
 def state(solver):
-    p = solver.particles
-    o = np.argsort(p.ids)
-    return {"ids": p.ids[o], "pos": p.pos[o], "vel": p.vel[o], "rho": p.rho[o], "t": solver.t}
+    """The whole set by id (on rank 0; collective on several ranks)."""
+    p, n = solver.particles, solver.owned()
+    got = gather.in_id_order(solver, {name: (lambda name=name: getattr(p, name)[:n]) for name in ("ids", "pos", "vel", "rho")})
+    return {**{name: get() for name, get in got.items()}, "t": solver.t}
+
+
+def relative(a: float, b: float) -> float:
+    """|a - b| / |b|; 0 where both are nan or equal, inf where one alone is nan."""
+    if a == b or (np.isnan(a) and np.isnan(b)):
+        return 0.0
+    return float(abs(a - b) / abs(b)) if np.isfinite(a - b) and b != 0 else float("inf")
 
 
 def forces(solver):
@@ -62,28 +71,28 @@ def run(name: str, steps: int, comm):
     make, setup = CASES[name]
     scene = make()
 
-    def stepped(comm_or_none) -> Solver:
+    def stepped(comm_or_none):
         s = Solver(scene, comm_or_none)
         for g in s.groups:
             s.want_force(g)
         if setup:
             setup(s)
+        monitors = Monitors(s)  # collective: bed levels at the start
         for _ in range(steps):
             s.step()
-        return s
+        return s, monitors.values(0.0)
 
     serial = None
     if comm.rank == 0:
-        s = stepped(None)
-        serial = (state(s), forces(s))
+        s, values = stepped(None)
+        serial = (state(s), forces(s), values)
     comm.Barrier()
-    d = stepped(comm)
+    d, values = stepped(comm)
     f = forces(d)
-    g = GatheredSolver(d)
+    got = state(d)
     if comm.rank != 0:
         return
-    ref, f_ref = serial
-    got = state(g)
+    ref, f_ref, v_ref = serial
     out = {"case": name, "ranks": comm.size, "particles": int(ref["ids"].size), "steps": steps,
            "same_ids": bool(np.array_equal(ref["ids"], got["ids"])), "dt_same": ref["t"] == got["t"],
            "t": ref["t"], "t_ranks": got["t"],
@@ -92,6 +101,8 @@ def run(name: str, steps: int, comm):
         out["pos"] = float(np.abs(ref["pos"] - got["pos"]).max())
         out["vel"] = float(np.abs(ref["vel"] - got["vel"]).max())
         out["rho_rel"] = float((np.abs(ref["rho"] - got["rho"]) / ref["rho"]).max())
+    out["monitors"] = len(v_ref)
+    out["monitors_rel"] = {k: relative(values[k], v) for k, v in v_ref.items()}
     scale = float(np.abs(f_ref).max()) if f_ref.size else 0.0
     out["force_rel"] = float(np.abs(f - f_ref).max() / scale) if scale > 0 else 0.0
     print(json.dumps(out), flush=True)
@@ -101,6 +112,7 @@ def main():
     comm = world()
     if comm is None:
         sys.exit("run under mpiexec with 2 or more ranks")
+    gather.CHUNK_ROWS = 997  # the whole set comes to rank 0 in many pieces
     steps = int(sys.argv[1])
     for name in sys.argv[2:]:
         run(name, steps, comm)

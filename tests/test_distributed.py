@@ -64,6 +64,7 @@ def assert_same(c: dict) -> None:
     assert c["t_ranks"] == pytest.approx(c["t"], rel=1e-12), c
     assert c["pos"] < 1e-9 and c["vel"] < 1e-7 and c["rho_rel"] < 1e-9, c
     assert c["force_rel"] < 1e-9, c
+    assert max(c["monitors_rel"].values()) < 1e-9, c  # energy, extents, pressures, scour levels
     assert c["ghosts"] > 0, c  # the ranks did exchange particles
 
 

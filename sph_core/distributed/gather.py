@@ -1,73 +1,60 @@
-"""The whole particle set on rank 0, ordered by particle id, for outputs and monitors: a run on
-several ranks writes the files a run on one writes."""
+"""The whole particle set in particle-id order, one array at a time, for the files a run writes:
+on several ranks gathered on rank 0, so a run on several ranks writes the files a run on one
+writes, and rank 0 holds one gathered array at a time rather than the whole set."""
 from __future__ import annotations
 
-from types import SimpleNamespace
-
 import numpy as np
-
-from sph_core.particles import STATE, Particles
-
-GATHERED_FIELDS = ("conc", "mu_eff")  # the fields that snapshots write
 
 
 def gather_rows(comm, a: np.ndarray):
     """The rows of every rank's `a`, concatenated in rank order on rank 0 (None elsewhere)."""
     counts = comm.gather(a.shape[0], root=0)
+    send = np.ascontiguousarray(a)
+    send = send.view(np.uint8) if a.dtype == np.bool_ else send
     if comm.rank != 0:
-        comm.Gatherv(np.ascontiguousarray(a).view(np.uint8) if a.dtype == np.bool_ else np.ascontiguousarray(a),
-                     None, root=0)
+        comm.Gatherv(send, None, root=0)
         return None
     out = np.empty((sum(counts),) + a.shape[1:], a.dtype)
     row = int(np.prod(a.shape[1:], dtype=np.int64))
-    view = out.view(np.uint8) if a.dtype == np.bool_ else out
-    send = np.ascontiguousarray(a).view(np.uint8) if a.dtype == np.bool_ else np.ascontiguousarray(a)
-    comm.Gatherv(send, [view, np.asarray(counts) * row], root=0)
+    comm.Gatherv(send, [out.view(np.uint8) if a.dtype == np.bool_ else out, np.asarray(counts) * row], root=0)
     return out
 
 
-class GatheredSolver:
-    """What outputs and monitors read of a solver (particles, fields, t, steps, pressure(),
-    phase(), ...), with the owned particles of every rank gathered on rank 0 by refresh(), a
-    collective call. On other ranks its particles stay None."""
+CHUNK_ROWS = 1 << 19  # rows of an array that rank 0 receives at a time
 
-    def __init__(self, solver):
-        self.solver = solver
-        self.comm = solver.halo.comm
-        self.root = self.comm.rank == 0
-        for name in ("scene", "dim", "h", "kernel", "groups", "eos", "fx", "v_max", "v_max_source", "tuner"):
-            setattr(self, name, getattr(solver, name))
-        self.particles = None
-        self.fields = None
-        self.refresh()
 
-    def refresh(self) -> None:
-        self.release()  # the old copy goes before the new one comes
-        s, n = self.solver, self.solver.owned()
-        self.t, self.steps = s.t, s.steps
-        ids = gather_rows(self.comm, s.particles.ids[:n])
-        order = np.argsort(ids, kind="stable") if self.root else None
+def in_id_order(solver, arrays: dict) -> dict:
+    """{name: callable giving this rank's owned rows} -> {name: callable giving the whole set's
+    rows in particle-id order}. On one rank a reordering. On several a gather on rank 0 (None
+    elsewhere), collective: every rank calls them in the dict's order (write_h5 on rank 0,
+    checkpoint.drain on the others). Rank 0 receives CHUNK_ROWS rows at a time, each in its place,
+    so it holds the one array it writes and little more."""
+    n, halo = solver.owned(), solver.halo
+    ids = solver.particles.ids[:n]
+    if halo is None:
+        order = np.argsort(ids, kind="stable") if np.any(np.diff(ids) < 0) else slice(None)
+        return {name: (lambda get=get: a if not (a := get()).size else a[order]) for name, get in arrays.items()}
+    from mpi4py import MPI
 
-        def gathered(a):  # one array at a time: rank 0 holds the set once, plus one array
-            got = gather_rows(self.comm, a[:n] if a.size else a)
-            return got[order] if self.root and got.size else got
+    comm = halo.comm
+    present = np.zeros(comm.allreduce(int(ids.max()) + 1 if n else 0, op=MPI.MAX), np.uint8)
+    present[ids] = 1
+    comm.Allreduce(MPI.IN_PLACE, present, op=MPI.SUM)  # ids are unique over the ranks
+    place = np.cumsum(present, dtype=np.int64)[ids] - 1  # this rank's rows' places in the whole set
+    del present
+    by_place = np.argsort(place, kind="stable")
+    place = place[by_place]  # ascending
+    total = comm.allreduce(n)
 
-        state = {name: gathered(getattr(s.particles, name)) for name in STATE}
-        fields = {name: gathered(s.fields.arrays[name]) for name in GATHERED_FIELDS}
-        if self.root:
-            self.particles = Particles(**state)
-            self.fields = SimpleNamespace(**fields)
+    def gathered(a: np.ndarray):
+        if not comm.allreduce(a.shape[0] == n and (a.size > 0 or n == 0), op=MPI.LAND):
+            return a if comm.rank == 0 else None  # an array no effect of the scene allocates
+        out = np.empty((total,) + a.shape[1:], a.dtype) if comm.rank == 0 else None
+        for start in range(0, total, CHUNK_ROWS):
+            lo, hi = np.searchsorted(place, [start, start + CHUNK_ROWS])
+            rows, where = gather_rows(comm, a[by_place[lo:hi]]), gather_rows(comm, place[lo:hi])
+            if comm.rank == 0:
+                out[where] = rows
+        return out
 
-    def release(self) -> None:
-        """Drop the gathered copy (rank 0 holds the whole set only while it writes or samples)."""
-        self.particles = self.fields = None
-
-    def pressure(self) -> np.ndarray:
-        from sph_core.solver import Solver
-
-        return Solver.pressure(self)
-
-    def phase(self) -> np.ndarray:
-        from sph_core.solver import Solver
-
-        return Solver.phase(self)
+    return {name: (lambda get=get: gathered(get())) for name, get in arrays.items()}

@@ -269,24 +269,15 @@ class Halo:
     def gathered_state(self, solver) -> dict:
         """Solver.save_state of the whole set, ordered by particle id, without the neighbour
         lists (a restore builds them), so that any number of ranks can restore it. Its particle
-        arrays are callables that gather one array on rank 0 (None elsewhere): collective, every
-        rank calls them in the dict's order (checkpoint.write_tree on rank 0, drain elsewhere),
-        so rank 0 holds one gathered array at a time."""
-        from sph_core.distributed.gather import gather_rows
+        arrays are the collective callables of gather.in_id_order (checkpoint.write_tree on
+        rank 0, drain elsewhere), so rank 0 holds one gathered array at a time."""
+        from sph_core.distributed.gather import in_id_order
 
         f = solver.fields
         names = [(solver.particles, name) for name in PARTICLE_STATE]
         names += [(f, name) for name in f.names(CARRIED, KEPT)] + [(solver.neighbours, "pair_count")]
-        ids = gather_rows(self.comm, solver.particles.ids[: self.n_own])
-        order = np.argsort(ids, kind="stable") if self.rank == 0 else None
-
-        def gathered(owner, name):
-            def gather():
-                got = gather_rows(self.comm, self._get(owner, name)[: self.n_own])
-                return got[order] if self.rank == 0 else None
-            return gather
-
-        state = {name: gathered(owner, name) for owner, name in names}
+        state = in_id_order(solver, {name: (lambda owner=owner, name=name: self._get(owner, name)[: self.n_own])
+                                     for owner, name in names})
         state |= solver.walls.state()
         state["source_speed"] = solver.jets.speed.copy()
         state["t"], state["steps"], state["removed"] = solver.t, solver.steps, self.sum(solver.removed)

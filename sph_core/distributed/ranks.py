@@ -58,6 +58,17 @@ class World:
     def max(self, x):
         return self._reduce(x, "MAX")
 
+    def min(self, x):
+        return self._reduce(x, "MIN")
+
+    def gather_rows(self, a):
+        """Every rank's rows of a, concatenated on rank 0 (None elsewhere); a itself on one rank."""
+        if self.comm is None:
+            return a
+        from sph_core.distributed.gather import gather_rows
+
+        return gather_rows(self.comm, a)
+
     def any(self, x) -> bool:
         return bool(self._reduce(bool(x), "LOR"))
 
@@ -76,29 +87,22 @@ class World:
 
 
 class Ranks(World):
-    """The solver's ranks (its halo's communicator), or one rank; with the whole set on rank 0
-    for outputs."""
+    """The solver's ranks (its halo's communicator), or one rank."""
 
-    def __init__(self, solver, view: bool = True):
-        """view: gather the whole set for outputs (GatheredSolver); a bench needs none."""
-        self.halo = solver.halo
+    def __init__(self, solver):
+        self.solver, self.halo = solver, solver.halo
         super().__init__(None if self.halo is None else self.halo.comm)
-        if self.halo is None or not view:
-            self.view = solver
+
+    def snapshot(self, writer) -> None:
+        """writer.snapshot of the solver, collective: on several ranks the whole set is gathered
+        on rank 0 one array at a time (output.snapshot_columns), the others send their parts."""
+        if self.root:
+            writer.snapshot(self.solver)
         else:
-            from sph_core.distributed.gather import GatheredSolver
+            from sph_core.checkpoint import drain
+            from sph_core.output import snapshot_columns
 
-            self.view = GatheredSolver(solver)
-
-    def refresh(self) -> None:
-        """The view up to date: the owned particles of every rank gathered on rank 0 (collective)."""
-        if self.halo is not None:
-            self.view.refresh()
-
-    def release(self) -> None:
-        """The view's gathered copy freed until the next refresh."""
-        if self.halo is not None:
-            self.view.release()
+            drain(snapshot_columns(self.solver))
 
     def note(self) -> str:
         return "" if self.halo is None else f"; on {self.halo.size} MPI ranks"
