@@ -69,3 +69,25 @@ def test_water_resting_on_a_soil_bed_keeps_its_interface(extra):
     assert np.sqrt((p.vel[fl] ** 2).sum(1)).max() < 0.05 * math.sqrt(9.81 * (H_S + H_W))
     if extra:
         assert set(np.unique(s.phase()[fl])) <= {0, 1, 2}
+
+
+def collapse_runout(soil: dict, phi: float, dx: float = 0.008) -> float:
+    d = granular_collapse.scene_dict(dx, end_time=0.25, phi=phi)
+    d["effects"]["soil"] = soil
+    r = granular_collapse.collapse(scene_from_dict(d, "collapse"), 0.25, False, False)
+    assert r["stable"]
+    return float(r["front"][-1])
+
+
+def test_mu_i_with_no_rate_gain_is_the_seed_law_at_its_equivalent_angle_and_the_gain_shortens_the_runout():
+    """mu(I) with delta_mu = 0 is eq. 14 with sin(Phi') = sqrt(2) tan(Phi) (the two laws' stress
+    norms differ by sqrt(2)): the same run to round-off. The rate gain adds friction where the
+    grains shear fast: the column runs out shorter."""
+    phi = 20.0
+    phi_seed = math.degrees(math.asin(math.sqrt(2.0) * math.tan(math.radians(phi))))
+    plain = collapse_runout({"model": "mu-i", "delta_mu": 0.0}, phi)
+    seed = collapse_runout({}, phi_seed)
+    assert plain == pytest.approx(seed, abs=1e-9)
+    assert plain > 1.5 * granular_collapse.L0  # it did collapse
+    gained = collapse_runout({"model": "mu-i", "delta_mu": 0.5, "grain_diameter": 2e-3}, phi)
+    assert gained < plain - 0.5 * 0.008

@@ -95,3 +95,36 @@ def test_chezy_record_needs_one_soil_and_a_liquid():
     assert (r.rho_s, r.cap, r.liquid, r.soil) == (1540.0, 5000.0, 0, 1)
     with pytest.raises(ValueError):
         chezy_for([sand])
+
+
+def test_mu_i_viscosity_against_hand_values_and_its_limits():
+    from sph_core.physics.soil.mu_i import mu_i_viscosity
+
+    mu_s, dmu, i0, d, rho_s = 0.6, 0.28, 0.4, 1e-3, 2500.0
+    c, cap, p = 50.0, 1e7, 1000.0
+    s_star = 4.0 * math.sqrt(2.0)  # |gamma| = S* / sqrt(2) = 4 1/s
+    inertial = d * 4.0 / math.sqrt(p / rho_s)  # 0.2
+    mu = mu_s + dmu / (i0 / inertial + 1.0)  # 0.6 + 0.28 / 3
+    k = d * math.sqrt(rho_s)
+    eta = mu_i_viscosity(c, mu_s, cap, dmu, i0, k, p, s_star)
+    assert eta == pytest.approx((c + mu * p) / 4.0, rel=1e-14)
+    # |tau| = sqrt(tau:tau / 2) = eta |gamma| = C + mu(I) p: the yield surface of Jop et al.
+    assert eta * s_star / math.sqrt(2.0) == pytest.approx(c + mu * p, rel=1e-14)
+    # slow shear: mu -> mu_s; fast: mu -> mu_s + delta_mu
+    slow = mu_i_viscosity(0.0, mu_s, 1e15, dmu, i0, k, p, 1e-6) * 1e-6 / math.sqrt(2.0) / p
+    fast = mu_i_viscosity(0.0, mu_s, 1e15, dmu, i0, k, p, 1e6) * 1e6 / math.sqrt(2.0) / p
+    assert slow == pytest.approx(mu_s, rel=1e-5) and fast == pytest.approx(mu_s + dmu, rel=1e-3)
+    # at rest and in tension: the cap, and only the cohesion yields
+    assert mu_i_viscosity(c, mu_s, 5000.0, dmu, i0, k, p, 0.0) == 5000.0
+    assert mu_i_viscosity(c, mu_s, cap, dmu, i0, k, -p, s_star) == pytest.approx(c / 4.0, rel=1e-14)
+
+
+def test_mu_i_is_refused_keys_of_another_model():
+    from sph_core.scene import scene_from_dict
+    from sph_core.schema import SceneError
+    from coupling.validation import granular_collapse
+
+    d = granular_collapse.scene_dict(0.01)
+    d["effects"]["soil"] = {"delta_mu": 0.3}
+    with pytest.raises(SceneError, match=r"effects.soil.delta_mu.*0.3.*mu-i"):
+        scene_from_dict(d, "collapse.toml")
