@@ -58,7 +58,14 @@ def parse_effects(t: Table | None, dim: int, materials: list, source: str) -> di
         if name not in BY_NAME:
             raise t.fail(name, t.data[name], f"unknown effect (known: {', '.join(sorted(BY_NAME))})")
         effect, e = BY_NAME[name], t.table(name)
-        out[name] = {p.name: p.read(e, dim) for p in effect.params}
+        params = out[name] = {}
+        for p in effect.params:  # the variant key first: a variant's own keys come after it
+            if p.variants and params.get(effect.variant_key) not in p.variants:
+                if e.has(p.name):
+                    raise e.fail(p.name, e.raw(p.name), f"is a key of {effect.variant_key} = "
+                                 + " or ".join(repr(v) for v in p.variants) + " only")
+                continue
+            params[p.name] = p.read(e, dim)
         if effect.check is not None:
             effect.check(out[name], e, materials, source)
         e.done()
@@ -149,7 +156,8 @@ def table() -> dict:
     return {e.name: {"doc": e.doc, "seed": e.seed, "needs": list(e.needs), "fields": [f.name for f in e.fields],
                      "variants": {k: {"excludes": list(v.excludes), "doc": v.doc} for k, v in e.variants.items()},
                      "params": {p.name: {"default": p.default_text(), "unit": p.unit, "doc": p.doc,
-                                         "choices": list(p.choices), "range": p.range_text()} for p in e.params}}
+                                         "choices": list(p.choices), "range": p.range_text(),
+                                         "variants": list(p.variants)} for p in e.params}}
             for e in TABLE}
 
 

@@ -52,7 +52,9 @@ def test_the_scene_reference_lists_the_table():
 def test_each_effect_loads_with_its_declared_defaults_and_owns_only_its_arrays(name):
     scene = scene_from_dict(box(with_needs(name)), "table.toml")
     effect = BY_NAME[name]
-    defaults = {p.name: p.default for p in effect.params if not callable(p.default) and p.name not in ("start", "end")}
+    chosen = next((p.default for p in effect.params if p.name == effect.variant_key), None)  # the default variant's keys
+    defaults = {p.name: p.default for p in effect.params if not callable(p.default) and p.name not in ("start", "end")
+                and (not p.variants or chosen in p.variants)}
     assert {k: v for k, v in scene.effects[name].items() if k in defaults} == defaults
     eos = tait_for([1000.0, 1600.0], 1.0)
     records = effect_records(scene, SetUp(scene, 2.4 * scene.dx, eos, 1.0, (0.0, -9.81, 0.0)))

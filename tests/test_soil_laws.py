@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+from numba import njit
 
 from sph_core.physics.soil.mohr_coulomb import mohr_coulomb_for, soil_viscosity, yield_viscosity
 from sph_core.physics.suspension.chezy import (SOIL, SUSPENSION, WATER, blend, chezy_for,
@@ -43,13 +44,19 @@ def test_mohr_coulomb_yield_viscosity():
     assert yield_viscosity(c, sin30, cap, 2000.0, 1e-3) == cap
 
 
+@njit
+def law_viscosity(law, mat, p, s_star):
+    """The soil law's term (a numba overload: called from compiled code)."""
+    return soil_viscosity(law, mat, p, s_star)
+
+
 def test_mohr_coulomb_record_from_materials():
     mats = [Material("water", 1000.0, 1e-3),
             Material("sand", 1600.0, 0.0, friction_angle=30.0, cohesion=100.0, max_viscosity=5000.0)]
     law = mohr_coulomb_for(mats)
     assert list(law.is_soil) == [False, True]
     assert law.sin_phi[1] == pytest.approx(0.5, rel=1e-14)
-    assert soil_viscosity(law, 1, 2000.0, 4.0) == pytest.approx(275.0, rel=1e-14)
+    assert law_viscosity(law, 1, 2000.0, 4.0) == pytest.approx(275.0, rel=1e-14)
 
 
 def test_chezy_viscosity():
@@ -117,6 +124,19 @@ def test_mu_i_viscosity_against_hand_values_and_its_limits():
     # at rest and in tension: the cap, and only the cohesion yields
     assert mu_i_viscosity(c, mu_s, 5000.0, dmu, i0, k, p, 0.0) == 5000.0
     assert mu_i_viscosity(c, mu_s, cap, dmu, i0, k, -p, s_star) == pytest.approx(c / 4.0, rel=1e-14)
+
+
+def test_mu_i_record_from_materials_and_its_keys():
+    from sph_core.physics.soil.mu_i import mu_i_for
+
+    mats = [Material("water", 1000.0, 1e-3),
+            Material("sand", 1600.0, 0.0, friction_angle=45.0, cohesion=0.0, max_viscosity=1e7)]
+    law = mu_i_for(mats, {"delta_mu": 0.28, "i0": 0.4, "grain_diameter": 1e-3, "grain_density": 2500.0})
+    assert list(law.is_soil) == [False, True] and law.mu_s[1] == pytest.approx(1.0, rel=1e-14)
+    # p = 1000 Pa, |gamma| = 4 1/s: I = 1e-3 * 4 / sqrt(1000 / 2500) = 0.00632..., eta = mu(I) p / 4
+    inertial = 4e-3 / math.sqrt(0.4)
+    expected = (1.0 + 0.28 / (0.4 / inertial + 1.0)) * 1000.0 / 4.0
+    assert law_viscosity(law, 1, 1000.0, 4.0 * math.sqrt(2.0)) == pytest.approx(expected, rel=1e-14)
 
 
 def test_mu_i_is_refused_keys_of_another_model():

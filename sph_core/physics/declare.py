@@ -31,6 +31,7 @@ class Param:
     pad: bool = False  # a vector padded to 3 numbers (z = 0 in 2D)
     max: float | None = None  # inclusive upper bound; of a vector: of its magnitude
     why: str = ""  # why the bounds are what they are, for the message of a value beyond them
+    variants: tuple = ()  # the effect's variants this key belongs to (none: all of them)
 
     def read(self, table, dim: int):
         default = None if self.default is REQUIRED else self.default

@@ -80,10 +80,6 @@ for _law in (MohrCoulomb, MuI):
 def _check(parsed, table, materials, source):
     if not any(m.is_soil for m in materials):
         raise SceneError(f"{source}: effects.soil: no soil material (give a [[materials]] table a friction_angle)")
-    if parsed["model"] != "mu-i":
-        for param in MU_I_PARAMS:
-            if table.has(param.name):
-                raise table.fail(param.name, table.raw(param.name), 'is a key of model = "mu-i" only')
 
 
 EFFECT = Effect(

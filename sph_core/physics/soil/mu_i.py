@@ -29,10 +29,12 @@ GRAIN_DENSITY = 2650.0  # rho_s [kg/m^3], quartz
 SQRT2 = math.sqrt(2.0)
 
 PARAMS = (
-    Param("delta_mu", DELTA_MU, "1", "mu(I): mu_2 - mu_s, the friction gained at high inertial number", min=0.0),
-    Param("i0", I0, "1", "mu(I): I_0, the inertial number of half the gain", positive=True),
-    Param("grain_diameter", GRAIN_DIAMETER, "m", "mu(I): grain diameter d", positive=True),
-    Param("grain_density", GRAIN_DENSITY, "kg/m^3", "mu(I): grain density rho_s", positive=True),
+    Param("delta_mu", DELTA_MU, "1", "mu(I): mu_2 - mu_s, the friction gained at high inertial number", min=0.0,
+          variants=("mu-i",)),
+    Param("i0", I0, "1", "mu(I): I_0, the inertial number of half the gain", positive=True, variants=("mu-i",)),
+    Param("grain_diameter", GRAIN_DIAMETER, "m", "mu(I): grain diameter d", positive=True, variants=("mu-i",)),
+    Param("grain_density", GRAIN_DENSITY, "kg/m^3", "mu(I): grain density rho_s", positive=True,
+          variants=("mu-i",)),
 )
 
 
