@@ -1,5 +1,5 @@
-"""The soil effect, and its seed law: Mohr-Coulomb soil viscosity, seed eq. 14: a granular material as a fluid whose
-viscosity makes its shear stress equal the Mohr-Coulomb yield stress,
+"""The soil effect and its seed law, the Mohr-Coulomb soil viscosity of eq. 14: a granular
+material as a fluid whose viscosity makes its shear stress equal the Mohr-Coulomb yield stress,
 
 mu = (C + p sin Phi) / S*,  capped at mu_max,
 C the cohesion [Pa], Phi the internal friction angle, S* = sqrt(eps : eps) (eq. 9).
