@@ -175,8 +175,9 @@ def parser() -> argparse.ArgumentParser:
     st.add_argument("--quick", action="store_true", help="coarser points and fewer steps: a first look "
                     "(stability: 10 s, accuracy: about 5 minutes here)")
     st.add_argument("--out", type=Path, help="output folder (default runs/study/<study>)")
-    st.add_argument("--cases", help="accuracy: only these cases, comma-separated (hydrostatic, dambreak, "
-                    "couette, waves, ship, coupling)")
+    st.add_argument("--cases", help="accuracy: only these cases, comma-separated (default: hydrostatic, dambreak, "
+                    "couette, waves, ship, coupling; also the soil cases granular-collapse, sand-column, unberthing: "
+                    "each soil law at three spacings; the full sand column takes hours)")
     st.add_argument("--json", action="store_true")
     st.set_defaults(handler=cmd_study)
 

@@ -177,6 +177,26 @@ def test_study_accuracy_orders_of_the_ship_ode_and_the_coupling_step(tmp_path, c
     assert "no case tide" in capsys.readouterr().err
 
 
+def test_study_accuracy_soil_case_gives_each_law_at_three_spacings_and_their_limits(tmp_path, capsys, monkeypatch):
+    """The 2D granular collapse (coarse spacings here) for both soil laws: mu(I), whose friction
+    tan(Phi) is above the seed law's sin(Phi) / sqrt(2), stops shorter at every spacing; the
+    table has each quantity's values, spread and extrapolation."""
+    from coupling.validation import accuracy
+
+    monkeypatch.setitem(accuracy.QUICK, "granular-collapse", (0.012, 0.01, 0.008))
+    assert main(["study", "accuracy", "--cases", "granular-collapse", "--quick", "--out", str(tmp_path),
+                 "--json"]) == 0
+    r = json.loads(capsys.readouterr().out.splitlines()[-1])
+    seed, mu_i = r["cases"]
+    assert (seed["name"], mu_i["name"]) == ("granular-collapse (mohr-coulomb)", "granular-collapse (mu-i)")
+    for a, b in zip(seed["points"], mu_i["points"]):
+        assert a["value"] == b["value"] and b["quantities"]["runout_m"] < a["quantities"]["runout_m"] - 0.005
+    assert set(seed["limits"]) == {"runout_m", "height_m", "flank_angle_deg"}
+    assert all(lim["spread"] >= 0 for lim in seed["limits"].values())
+    table = (tmp_path / "accuracy.md").read_text()
+    assert table.count("| granular-collapse (") == 2 * 3 + 2  # 3 quantities a law, and the main table
+
+
 def test_bench_wave_tank_runs_its_scenes_effects_and_can_drop_the_gradient_correction(capsys):
     from sph_core.bench import case_effects
 

@@ -148,3 +148,12 @@ def test_mu_i_is_refused_keys_of_another_model():
     d["effects"]["soil"] = {"delta_mu": 0.3}
     with pytest.raises(SceneError, match=r"effects.soil.delta_mu.*0.3.*mu-i"):
         scene_from_dict(d, "collapse.toml")
+
+
+def test_richardson_recovers_the_limit_and_order_of_a_power_law_and_refuses_oscillation():
+    from coupling.validation.soil_convergence import richardson
+
+    for p, dxs in ((1.0, (0.005, 1 / 300, 0.0025)), (2.0, (0.004, 0.00283, 0.002)), (0.5, (0.8, 0.4, 0.2))):
+        f0, order = richardson(dxs, [0.049 + 5.9 * h ** p for h in dxs])
+        assert f0 == pytest.approx(0.049, rel=1e-9) and order == pytest.approx(p, rel=1e-9)
+    assert all(math.isnan(x) for x in richardson((0.004, 0.00283, 0.002), (0.142, 0.146, 0.1455)))

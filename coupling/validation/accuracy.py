@@ -7,7 +7,11 @@ coupling steps (docs/accuracy-cost.md):
 - wave generation, the short wave (linear wavemaker theory, |H / H_target - 1| at the gauge): dx;
 - the ship's sway ODE (the tanh closed form of eq. 21 under constant thrust): RK4 substep;
 - the coupled ship pushing an SPH piston (tests/data/ship_piston.toml) against the same run with a
-  macro step ten times smaller than the smallest: macro step H.
+  macro step ten times smaller than the smallest: macro step H;
+- soil (coupling.validation.soil_convergence), for each soil law: the 2D granular collapse's and
+  the 3D sand column's runout, height and flank angle, the 2D unberthing's largest scour at 0.5,
+  2 and 5 m; no reference but the value they tend to (Richardson, from the three spacings), and
+  the error is against that.
 
 For each point: the parameter, particles, steps, wall seconds and the error; the observed order
 is the least-squares slope of log(error) against log(parameter). Writes accuracy.csv,
@@ -37,6 +41,14 @@ QUICK = {"hydrostatic": (0.08, 0.057, 0.04), "dambreak": (A / 8, A / 11, A / 16)
          "couette": (0.1, 0.07, 0.05), "waves": (0.2, 0.17, 0.14),  # the tank's walls cover its support to dx 0.2
          "ship": (40.0, 20.0, 10.0, 5.0), "coupling": (0.04, 0.02, 0.01)}
 HYDROSTATIC_END = {False: 2.0, True: 1.0}  # [s] (full, quick)
+# soil cases: spacings [m] (full, quick); the full sand column takes hours (docs/accuracy-cost.md)
+FULL.update({"granular-collapse": (0.004, 0.00283, 0.002), "sand-column": (0.005, 1 / 300, 0.0025),
+             "unberthing": (0.8, 0.4, 0.2)})
+QUICK.update({"granular-collapse": (0.008, 0.0057, 0.004), "sand-column": (0.0075, 0.006, 0.005),
+              "unberthing": (0.8, 0.57, 0.4)})
+SOIL_QUANTITIES = {"granular-collapse": ("runout_m", "height_m", "flank_angle_deg"),
+                   "sand-column": ("runout_m", "runout_sector_mean_m", "height_m", "flank_angle_deg"),
+                   "unberthing": ("scour_x0_5_m", "scour_x2_m", "scour_x5_m")}
 
 
 def point(param: str, value: float, particles: int, steps: int, wall_s: float, error: float) -> dict:
@@ -126,6 +138,27 @@ def coupling_points(values, out: Path, quick: bool) -> list[dict]:
     return pts
 
 
+def soil_points(case: str):
+    """The points of a soil case for each soil law: (law, points with the quantities at each dx;
+    error: the first quantity's distance from its extrapolated value, relative)."""
+    from coupling.validation import soil_convergence as soil
+
+    def run(values, out: Path, quick: bool) -> list[dict]:
+        entries = []
+        for law, name in soil.LAWS.items():
+            runs = [soil.unberthing(dx, law) if case == "unberthing" else
+                    soil.one(name, dx, "granular" if case == "granular-collapse" else case) for dx in values]
+            limits = {q: soil.richardson(values, [r[q] for r in runs]) for q in SOIL_QUANTITIES[case]}
+            first = SOIL_QUANTITIES[case][0]
+            f0 = limits[first][0]
+            pts = [{**point("dx", r["dx"], r["particles"], r["steps"], r["wall_s"],
+                            abs(r[first] - f0) / abs(f0) if math.isfinite(f0) else math.nan),
+                    "quantities": {q: r[q] for q in SOIL_QUANTITIES[case]}} for r in runs]
+            entries.append((law, pts, limits))
+        return entries
+    return run
+
+
 CASES = {
     "hydrostatic": ("analytic rho0 g (H - dx/2)", hydrostatic_points),
     "dambreak": ("Martin & Moyce 1952, front Z(T), RMS", dambreak_points),
@@ -133,7 +166,13 @@ CASES = {
     "waves": ("linear wavemaker theory, short wave H at 14 m", wave_points),
     "ship": ("closed form v_inf tanh(t / tau) of eq. 21", ship_points),
     "coupling": ("the same coupled run at a macro step ten times smaller", coupling_points),
+    "granular-collapse": ("extrapolated runout (dx -> 0)", soil_points("granular-collapse")),
+    "sand-column": ("extrapolated runout (dx -> 0)", soil_points("sand-column")),
+    "unberthing": ("extrapolated largest scour at 0.5 m (dx -> 0)", soil_points("unberthing")),
 }
+
+
+DEFAULT_CASES = ("hydrostatic", "dambreak", "couette", "waves", "ship", "coupling")  # the soil cases are asked for
 
 
 def order(points: list[dict]) -> float:
@@ -146,10 +185,17 @@ def run(out: str | Path = "runs/study/accuracy", quick: bool = False, cases=None
     out = Path(out)
     grid = QUICK if quick else FULL
     results = []
-    for name in cases or CASES:
+    for name in cases or DEFAULT_CASES:
         reference, fn = CASES[name]
-        pts = fn(grid[name], out, quick)
-        results.append({"name": name, "reference": reference, "points": pts, "order": order(pts)})
+        got = fn(grid[name], out, quick)
+        if name in SOIL_QUANTITIES:
+            for law, pts, limits in got:
+                results.append({"name": f"{name} ({law})", "reference": reference, "points": pts,
+                                "order": limits[SOIL_QUANTITIES[name][0]][1],
+                                "limits": {q: {"value": v, "order": p, "spread": spread([x["quantities"][q] for x in pts])}
+                                           for q, (v, p) in limits.items()}})
+        else:
+            results.append({"name": name, "reference": reference, "points": got, "order": order(got)})
     files = _write(out, results)
     return {"case": "accuracy", "quick": quick, "cases": results, **files}
 
@@ -167,6 +213,7 @@ def _write(out: Path, results: list[dict]) -> dict:
             md.append(f"| {c['name'] if k == 0 else ''} | {c['reference'] if k == 0 else ''} | "
                       f"{p['param']} = {p['value']:.4g} | {p['particles']:,} | {p['steps']:,} | {p['wall_s']:.3g} | "
                       f"{p['error']:.3g} | {'%.2f' % c['order'] if k == 0 else ''} |")
+    md += soil_table(results)
     atomic_write_text(out / "accuracy.csv", buf.getvalue())
     atomic_write_text(out / "accuracy.md", "\n".join(md) + "\n")
     plt = pyplot()
@@ -182,6 +229,28 @@ def _write(out: Path, results: list[dict]) -> dict:
     fig.tight_layout()
     figure = save_figure(fig, out / "accuracy.png")
     return {"table": str(out / "accuracy.md"), "csv": str(out / "accuracy.csv"), "figure": str(figure)}
+
+
+def soil_table(results: list[dict]) -> list[str]:
+    """Markdown rows of the soil cases: each quantity at each dx, its extrapolated value and order."""
+    soil = [c for c in results if "limits" in c]
+    if not soil:
+        return []
+    md = ["", "| soil case | quantity | coarse (dx [m]) | middle | fine | spread | extrapolated | observed order "
+          "| wall s |", "|---|---|---|---|---|---|---|---|---|"]
+    for c in soil:
+        wall = ", ".join(f"{p['wall_s']:.3g}" for p in c["points"])
+        for q, lim in c["limits"].items():
+            values = [p["quantities"][q] for p in c["points"]]
+            cells = " | ".join(f"{v:.4g} ({p['value']:.4g})" for v, p in zip(values, c["points"]))
+            md.append(f"| {c['name']} | {q} | {cells} | {spread(values):.1%} | {lim['value']:.4g} | "
+                      f"{lim['order']:.2f} | {wall} |")
+    return md
+
+
+def spread(values) -> float:
+    """(largest - smallest) / |mean|: how far apart the spacings' values are, extrapolated or not."""
+    return float((max(values) - min(values)) / abs(np.mean(values)))
 
 
 def describe(r: dict) -> str:
