@@ -20,9 +20,18 @@ def main():
     ap.add_argument("--dx", help="spacings [m], comma-separated (default 0.004,0.00283,0.002; sand-column 0.005)")
     ap.add_argument("--only", default=",".join(CANDIDATES), help=f"candidates (default all: {', '.join(CANDIDATES)})")
     args = ap.parse_args()
-    dxs = args.dx or ("0.004,0.00283,0.002" if args.case == "granular" else "0.005")
+    unknown = sorted(set(args.only.split(",")) - set(CANDIDATES))
+    if unknown:
+        ap.error(f"--only {args.only}: no candidate {', '.join(unknown)} (candidates: {', '.join(CANDIDATES)})")
+    text = args.dx or ("0.004,0.00283,0.002" if args.case == "granular" else "0.005")
+    try:
+        dxs = [float(x) for x in text.split(",")]
+    except ValueError:
+        ap.error(f"--dx {text}: expected spacings in metres, comma-separated")
+    if not all(dx > 0 for dx in dxs):
+        ap.error(f"--dx {text}: spacings must be > 0")
     for name in args.only.split(","):
-        for dx in map(float, dxs.split(",")):
+        for dx in dxs:
             print(json.dumps(one(name, dx, args.case)), flush=True)
 
 

@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Mapping
 
 from coupling.master import MasterState, SignalRecord
-from sph_core.checkpoint import drain, read_tree, subtree, write_tree
+from sph_core.checkpoint import read_tree, subtree, write_tree
 from sph_core.schema import SceneError
 
 KIND = "coupled"
@@ -39,10 +39,7 @@ def write_cosim_checkpoint(path: Path, cosim, state: MasterState, record: Signal
     tree.update({f"record/{k}": v for k, v in record.arrays().items()})
     for name, component in cosim.components.items():
         tree.update({f"components/{name}/{k}": v for k, v in component.checkpoint().items()})
-    if write:
-        write_tree(path, tree)
-    else:
-        drain(tree)
+    write_tree(path, tree, write=write)
 
 
 def read_cosim_checkpoint(path: Path, cosim, record: SignalRecord) -> MasterState:

@@ -58,15 +58,18 @@ def stopped_status(t: float, why: str, checkpoint: bool = True) -> str:
     return f"stopped at t = {t:.6g} s {why}; " + ("--resume goes on" if checkpoint else "no checkpoint to go on from")
 
 
-def write_tree(path: Path, tree: dict) -> None:
+def write_tree(path: Path, tree: dict, write: bool = True) -> None:
     """{name: array, number or str} to an HDF5 file, one dataset each (a name may hold "/"), atomically;
-    a value may be a callable giving it (output.write_h5)."""
-    write_h5(Path(path), tree, {})
+    a value may be a callable giving it (output.write_h5). write false: drain(tree) instead."""
+    if write:
+        write_h5(Path(path), tree, {})
+    else:
+        drain(tree)
 
 
 def drain(tree: dict) -> None:
-    """On the MPI ranks that do not write: the tree's callables called in write_tree's order
-    (each is their part of a collective gather)."""
+    """On the MPI ranks that do not write: the tree's callables called in the order a writer
+    calls them (each is their part of a collective gather)."""
     for value in tree.values():
         if callable(value):
             value()
@@ -133,10 +136,7 @@ def write_checkpoint(path: Path, solver, records: dict) -> None:
     atomically."""
     tree = {f"state/{k}": v for k, v in solver_tree(solver).items()}
     tree.update({f"records/{k}": np.asarray(v, dtype=float) for k, v in (records or {}).items()})  # None: not rank 0
-    if solver.halo is None or solver.halo.rank == 0:
-        write_tree(path, tree)
-    else:
-        drain(tree)
+    write_tree(path, tree, write=solver.halo is None or solver.halo.rank == 0)
 
 
 def read_checkpoint(path: Path, solver) -> dict:

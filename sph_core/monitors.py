@@ -95,7 +95,7 @@ class Monitors:
         # their soil material -> the floor's top under it
         beds = [spec for spec in self.specs if spec[1] in ("bed", "scour")]
         self.bed0 = {spec[0]: self._column(spec) for spec in beds}
-        self.floor = {spec[2]: floor_top(self._lowest(spec[2]), s.dx) for spec in beds}
+        self.floor = {spec[2]: floor_top(self._lowest(self._select(spec[2])), s.dx) for spec in beds}
 
     def _owned(self):
         """The particle arrays' owned rows (all of them on one rank): views."""
@@ -110,9 +110,9 @@ class Monitors:
             select &= p.mat == mat
         return select
 
-    def _lowest(self, mat: int) -> float:
-        """Lowest particle centre of material mat over all ranks (inf where there is none)."""
-        return self.world.min(lowest(self._owned().pos, self._select(mat), self.solver.dim - 1))
+    def _lowest(self, select: np.ndarray) -> float:
+        """Lowest centre of the selected owned particles over all ranks (inf where there is none)."""
+        return self.world.min(lowest(self._owned().pos, select, self.solver.dim - 1))
 
     def _column(self, spec) -> float:
         """Top of the spec's material (any fluid when none) above its point (sph_core.levels):
@@ -120,9 +120,9 @@ class Monitors:
         there is none (for a soil: no column standing on the floor). Found on rank 0 from the
         particles within h of the vertical line, the whole set's lowest as the floor."""
         s, (_, kind, mat, point) = self.solver, spec
-        p, select, on_floor = self._owned(), self._select(spec[2]), kind != "surface"
+        p, select, on_floor = self._owned(), self._select(mat), kind != "surface"
         near = near_line(p.pos, select, point, s.h)
-        bottom = self._lowest(mat) if on_floor else math.nan
+        bottom = self._lowest(select) if on_floor else math.nan
         pos, vol = self.world.gather_rows(p.pos[near]), self.world.gather_rows(p.mass[near] / p.rho[near])
         level = None
         if self.world.root:

@@ -126,7 +126,7 @@ def test_mu_i_viscosity_against_hand_values_and_its_limits():
     assert mu_i_viscosity(c, mu_s, cap, dmu, i0, k, -p, s_star) == pytest.approx(c / 4.0, rel=1e-14)
 
 
-def test_mu_i_record_from_materials_and_its_keys():
+def test_mu_i_record_from_materials():
     from sph_core.physics.soil.mu_i import mu_i_for
 
     mats = [Material("water", 1000.0, 1e-3),

@@ -11,10 +11,10 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from mpi4py import MPI
 from mpi4py.util.dtlib import from_numpy_dtype
 
 from sph_core.distributed.decompose import rcb
+from sph_core.distributed.ranks import World
 from sph_core.neighbours import any_outside, cell_keys, counting_sort, max_displacement
 from sph_core.particles import STATE as PARTICLE_STATE
 from sph_core.physics.declare import CARRIED, KEPT
@@ -23,11 +23,11 @@ WALL_WEIGHT = 0.3  # a wall particle's work against a fluid one's at the start (
 BALANCE_EVERY = 20  # steps between checks of the ranks' balance
 BALANCE_SHARE = 0.1  # the boxes are cut anew when the slowest rank's work is this share above the mean
 GROWTH = 1.1  # spare rows of a rank's arrays, for ghosts and arrivals without copying
-MOVED = ("pos", "vel", "rho")
+MOVED = ("pos", "vel", "rho")  # what changes between list rebuilds: refreshed at every step
 # a ghost's arrays that no pass reads before the step computes or refreshes them (acceleration,
 # drho/dt, XSPH, pressure and stresses, shift, gradient correction and wall stress gradient),
 # and the one only its owner's lists use: zeros at a rebuild, not sent
-NOT_SENT = ("acc", "drho", "xsph_dv", "p", "p_rho2", "tau_rho2", "shift_dv", "corr", "stress_grad", "needs_acc")  # what changes between list rebuilds: refreshed at every step
+NOT_SENT = ("acc", "drho", "xsph_dv", "p", "p_rho2", "tau_rho2", "shift_dv", "corr", "stress_grad", "needs_acc")
 
 
 def exchange(comm, a: np.ndarray, send: np.ndarray, counts: np.ndarray, recv_counts: np.ndarray) -> np.ndarray:
@@ -48,13 +48,15 @@ def exchange(comm, a: np.ndarray, send: np.ndarray, counts: np.ndarray, recv_cou
     return out
 
 
-class Halo:
-    """This rank's part of the particle set (see the module docstring)."""
+class Halo(World):
+    """This rank's part of the particle set (see the module docstring); its reductions (World's)
+    count the seconds spent waiting in them."""
 
     def __init__(self, comm, particles, scene, reach: float):
         """Boxes for the scene's particles (built in full on every rank), and only this rank's
         kept: before the solver allocates its fields and lists, which are then for its share."""
-        self.comm, self.rank, self.size = comm, comm.rank, comm.size
+        super().__init__(comm)
+        self.rank, self.size = comm.rank, comm.size
         self.reach = reach
         self.send = np.zeros(0, np.int64)  # owned rows sent as ghosts, grouped by destination
         self.counts = np.zeros(self.size, np.int64)
@@ -163,7 +165,7 @@ class Halo:
         if nb.skin <= 0.0 or nb.pos_built.shape[0] != p.n:
             return False
         moved = max_displacement(p.pos[: self.n_own], nb.pos_built[: self.n_own])
-        return self.comm.allreduce(moved, op=MPI.MAX) <= 0.5 * nb.skin
+        return self.max(moved) <= 0.5 * nb.skin
 
     def update(self, solver, steps: int) -> None:
         """After the drift: a rebuild, or (lists still valid) the moved ghost state refreshed."""
@@ -171,7 +173,7 @@ class Halo:
         self._count_work()
         lo, hi = solver._domain
         escaped = any_outside(p.pos[: self.n_own], p.movable[: self.n_own], lo, hi)
-        if not self.comm.allreduce(bool(escaped), op=MPI.LOR) and self.lists_valid(solver):
+        if not self.any(escaped) and self.lists_valid(solver):
             self.refresh(solver, MOVED)
             return
         if self._since_check >= BALANCE_EVERY:
@@ -307,23 +309,11 @@ class Halo:
         self.rebuild(solver, solver.steps, may_reorder=False)  # acc, a sort buffer, is live here
 
     # --- global quantities -------------------------------------------------------------
-    def _reduce(self, x, op):
+    def _reduce(self, x, op: str):
         t0 = time.perf_counter()
-        out = self.comm.allreduce(x, op=op)
+        out = super()._reduce(x, op)
         self.wait_s += time.perf_counter() - t0
         return out
-
-    def min(self, x: float) -> float:
-        return self._reduce(x, MPI.MIN)
-
-    def max(self, x: float) -> float:
-        return self._reduce(x, MPI.MAX)
-
-    def sum(self, x):
-        return self._reduce(x, MPI.SUM)
-
-    def any(self, x: bool) -> bool:
-        return bool(self._reduce(bool(x), MPI.LOR))
 
     def reset_counters(self) -> None:
         """Timers and counts from zero (at the start, and after a bench's warm-up): seconds in
