@@ -191,10 +191,11 @@ def test_study_accuracy_soil_case_gives_each_law_at_three_spacings_and_their_lim
     assert (seed["name"], mu_i["name"]) == ("granular-collapse (mohr-coulomb)", "granular-collapse (mu-i)")
     for a, b in zip(seed["points"], mu_i["points"]):
         assert a["value"] == b["value"] and b["quantities"]["runout_m"] < a["quantities"]["runout_m"] - 0.005
-    assert set(seed["limits"]) == {"runout_m", "height_m", "flank_angle_deg"}
+        assert b["quantities"]["edge_m"] < a["quantities"]["edge_m"]
+    assert set(seed["limits"]) == {"edge_m", "runout_m", "extent_99_m", "height_m", "flank_angle_deg"}
     assert all(lim["spread"] >= 0 for lim in seed["limits"].values())
     table = (tmp_path / "accuracy.md").read_text()
-    assert table.count("| granular-collapse (") == 2 * 3 + 2  # 3 quantities a law, and the main table
+    assert table.count("| granular-collapse (") == 2 * 5 + 2  # 5 quantities a law, and the main table
 
 
 def test_bench_wave_tank_runs_its_scenes_effects_and_can_drop_the_gradient_correction(capsys):

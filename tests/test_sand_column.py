@@ -53,6 +53,7 @@ def test_coarse_3d_column_collapses_stably_and_spreads(tmp_path):
     assert r["stable"] and r["density_deviation_max"] < 0.03
     assert 2.5 * sand_column.R0 < r["runout_m"] < sand_column.W and r["on_floor"]
     assert r["height_m"] < 0.5 * sand_column.H0  # the column has fallen
+    assert sand_column.R0 < r["extent_99_m"] <= r["runout_m"] and r["edge_m"] <= r["runout_m"] + 0.01
     assert r["min_z_m"] > -0.005  # above the centres of the floor's first layer (z = -dx/2)
     saved = json.loads((tmp_path / "run_dx0.01.json").read_text())
     assert saved["steps"] == r["steps"] > 1000

@@ -157,3 +157,42 @@ def test_richardson_recovers_the_limit_and_order_of_a_power_law_and_refuses_osci
         f0, order = richardson(dxs, [0.049 + 5.9 * h ** p for h in dxs])
         assert f0 == pytest.approx(0.049, rel=1e-9) and order == pytest.approx(p, rel=1e-9)
     assert all(math.isnan(x) for x in richardson((0.004, 0.00283, 0.002), (0.142, 0.146, 0.1455)))
+
+
+def test_the_deposits_extent_and_edge_ignore_a_straggler_and_do_not_scale_with_dx():
+    """A cone of sand, radius 0.06 m, sampled on cubic lattices of three spacings (their stairs off the cone by up to a spacing), plus one
+    parcel left 2 cm ahead: the farthest particle moves with it, the 99 % extent and the edge
+    stay within 1.5 spacings of the cone's, and the 99 % extent is the cone's 0.94 R (volume share
+    3 x^2 - 2 x^3 = 0.99)."""
+    from coupling.validation.deposit import distances, edge, volume_extent
+
+    R, H = 0.06, 0.02
+    for dx in (0.005, 1 / 300, 0.0025):
+        g = np.arange(-R, R + dx, dx) + dx / 2
+        x, y, z = (a.ravel() for a in np.meshgrid(g, g, np.arange(0, H, dx) + dx / 2, indexing="ij"))
+        r = np.hypot(x, y)
+        keep = z < H * (1 - r / R)
+        pos = np.c_[x[keep], y[keep], z[keep]]
+        pos = np.vstack([pos, [[R + 0.02, 0.0, dx / 2]]])
+        dist = distances(pos, 3)
+        assert dist.max() == pytest.approx(R + 0.02, abs=1e-12)
+        assert volume_extent(dist, 0.99) == pytest.approx(0.94 * R, abs=1.5 * dx)
+        assert volume_extent(dist, 0.99) == pytest.approx(volume_extent(dist[:-1], 0.99), abs=0.1 * dx)
+        # the cone is EDGE_THICKNESS x 0.1 m = 1 mm thick at 0.95 R
+        assert edge(dist, dx, 3, 0.1, 0.005) == pytest.approx(0.95 * R, abs=1.5 * dx)
+
+
+def test_a_kept_collapse_reads_back_with_the_measures_it_reported(tmp_path):
+    """one(keep=...) saves the deposit; read back, it gives the same extents and edge as the run
+    reported, and the thickness-profile figure draws it."""
+    from coupling.validation.soil_convergence import deposit_measures, kept_run, one, profile_figure
+
+    r = one("seed", 0.012, "granular", keep=tmp_path)
+    (path,) = tmp_path.glob("*.npz")
+    case, name, dx, pos = kept_run(path)
+    assert (case, name, dx) == ("granular", "seed", 0.012) and np.all(pos[:, 2] == 0.0)
+    m = deposit_measures(case, dx, pos)
+    assert m["farthest_m"] == pytest.approx(r["runout_m"], abs=1e-12)
+    assert all(m[k] == r[k] for k in ("extent_95_m", "extent_99_m", "edge_m"))
+    assert r["extent_95_m"] < r["extent_99_m"] <= r["runout_m"]
+    assert profile_figure([path], tmp_path / "profiles.png").stat().st_size > 10_000

@@ -70,3 +70,14 @@ def test_louvain_surges_below_ritter_and_erodes_the_bed(tmp_path):
     assert sorted(p.name for p in tmp_path.glob("*.png")) == ["louvain_front.png", "louvain_interfaces.png",
                                                             "louvain_phases.png"]
     assert (tmp_path / "with_suspension" / "snapshots" / "snap_00000.h5").is_file()
+
+
+def test_louvain_counts_erosion_from_the_bed_as_built(tmp_path):
+    """At dx = 0.014 m the 0.06 m bed is four layers, 0.056 m high: before the surge has moved
+    any sand (t = 0.01 s) nearly nothing is eroded, where measured from H_s the missing 4 mm
+    read as 2 m x 4 mm = 8e-3 m^2."""
+    from coupling.validation import louvain
+
+    x = louvain.run_case(True, 0.014, tmp_path, False, 0.01)
+    assert x["bed_built_m"] == pytest.approx(0.056, abs=1e-9)
+    assert x["stable"] and 0.0 <= x["eroded_area_m2"][0] < 5e-4

@@ -9,8 +9,8 @@ coupling steps (docs/accuracy-cost.md):
 - the coupled ship pushing an SPH piston (tests/data/ship_piston.toml) against the same run with a
   macro step ten times smaller than the smallest: macro step H;
 - soil (coupling.validation.soil_convergence), for each soil law: the 2D granular collapse's and
-  the 3D sand column's runout, height and flank angle, the 2D unberthing's largest scour at 0.5,
-  2 and 5 m; no reference but the value they tend to (Richardson, from the three spacings), and
+  the 3D sand column's deposit edge, runout (farthest particle), height and flank angle, the
+  2D unberthing's largest scour at 0.5, 2 and 5 m; no reference but the value they tend to (Richardson, from the three spacings), and
   the error is against that.
 
 For each point: the parameter, particles, steps, wall seconds and the error; the observed order
@@ -46,8 +46,10 @@ FULL.update({"granular-collapse": (0.004, 0.00283, 0.002), "sand-column": (0.005
              "unberthing": (0.8, 0.4, 0.2)})
 QUICK.update({"granular-collapse": (0.008, 0.0057, 0.004), "sand-column": (0.0075, 0.006, 0.005),
               "unberthing": (0.8, 0.57, 0.4)})
-SOIL_QUANTITIES = {"granular-collapse": ("runout_m", "height_m", "flank_angle_deg"),
-                   "sand-column": ("runout_m", "runout_sector_mean_m", "height_m", "flank_angle_deg"),
+# the first is the one whose error is plotted: the deposit's edge (coupling.validation.deposit)
+SOIL_QUANTITIES = {"granular-collapse": ("edge_m", "runout_m", "extent_99_m", "height_m", "flank_angle_deg"),
+                   "sand-column": ("edge_m", "runout_m", "runout_sector_mean_m", "extent_99_m", "height_m",
+                                   "flank_angle_deg"),
                    "unberthing": ("scour_x0_5_m", "scour_x2_m", "scour_x5_m")}
 
 
@@ -166,8 +168,8 @@ CASES = {
     "waves": ("linear wavemaker theory, short wave H at 14 m", wave_points),
     "ship": ("closed form v_inf tanh(t / tau) of eq. 21", ship_points),
     "coupling": ("the same coupled run at a macro step ten times smaller", coupling_points),
-    "granular-collapse": ("extrapolated runout (dx -> 0)", soil_points("granular-collapse")),
-    "sand-column": ("extrapolated runout (dx -> 0)", soil_points("sand-column")),
+    "granular-collapse": ("extrapolated deposit edge (dx -> 0)", soil_points("granular-collapse")),
+    "sand-column": ("extrapolated deposit edge (dx -> 0)", soil_points("sand-column")),
     "unberthing": ("extrapolated largest scour at 0.5 m (dx -> 0)", soil_points("unberthing")),
 }
 

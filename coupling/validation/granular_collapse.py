@@ -7,7 +7,8 @@ collapses under gravity until it comes to rest (peak speed below 2% of sqrt(g H0
 The same column of a Newtonian fluid of the same density (the sand's own mu = 1e-3 Pa s,
 [effects.soil] off) is run until its front reaches 90% of the floor (or as long as the
 sand ran): it does not stop. Reported: the
-runout L (largest x of a soil particle centre + dx/2, from the back wall) of both, the
+runout L (largest x of a soil particle centre + dx/2, from the back wall) of both (of the
+sand, also the extent of 99 % of its volume and its edge: coupling.validation.deposit), the
 planar scaling law of Lube et al. (2005), (L - L0)/L0 = 1.2 a for a < 2.3
 (../shared/reference/granular_column_collapse_scaling_laws.csv, 'secondary'), the flank
 angle of the deposit (least-squares line through the top particle of each dx-wide column,
@@ -25,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from coupling.validation.common import Stopwatch, pyplot, reference_dir, save_figure
+from coupling.validation.deposit import measures
 from sph_core.checkpoint import read_checkpoint, write_checkpoint
 from sph_core.output import RunWriter
 from sph_core.physics.body_force.gravity import G
@@ -203,6 +205,7 @@ def run(dx: float | None = None, out: str | Path = "runs/validate/granular_colla
         "at_rest": bool(soil["speed"][-1] < REST * v_ref),
         "final_speed_ratio": float(soil["speed"][-1] / v_ref),
         "runout_m": float(soil["front"][-1]), "runout_law_m": law, "runout_law": law_id,
+        **measures(soil["pos"], dx, 2, H0, DX),
         "runout_newtonian_m": float(newt["front"][-1]), "newtonian_steps": newt["solver"].steps,
         "t_newtonian_s": float(newt["times"][-1]),
         "flank_angle_deg": flank_angle(soil["pos"][:, 0], soil["pos"][:, 1], dx),
@@ -235,7 +238,8 @@ def describe(r: dict) -> str:
     return (f"granular collapse dx={r['dx']}: {r['particles']} particles, {r['steps']} steps, "
             f"{r['wall_s']:.1f} s; {'at rest' if r['at_rest'] else 'still moving'} at "
             f"t = {r['t_rest_s']:.2f} s (max |v|/sqrt(gH0) = {r['final_speed_ratio']:.3f}); runout "
-            f"{r['runout_m']:.4f} m (law {r['runout_law_m']:.4f} m; a Newtonian fluid reaches "
+            f"{r['runout_m']:.4f} m (law {r['runout_law_m']:.4f} m; 99 % of the sand within "
+            f"{r['extent_99_m']:.4f} m, edge {r['edge_m']:.4f} m; a Newtonian fluid reaches "
             f"{r['runout_newtonian_m']:.4f} m by t = {r['t_newtonian_s']:.2f} s), "
             f"flank angle {r['flank_angle_deg']:.1f} deg "
             f"(phi = {r['phi_deg']:g}), max |rho/rho0 - 1| = {r['density_deviation_max']:.4f}, "

@@ -13,7 +13,9 @@ Read-outs at t = 0.25, 0.5, 0.75 and 1.0 s, the same for both runs:
   water c <= 0.3, suspension 0.3 < c < 0.6, soil c >= 0.6 (the thresholds of eq. 16);
 - interfaces per dx-wide column: free surface (top of all fluid), top of the suspension
   (top of c > 0.3) and bed (top of c >= 0.6), each the highest particle centre + dx/2;
-- eroded area: the sum over columns of max(0, H_s - bed) dx, H_s = 0.06 m the initial bed;
+- eroded area: the sum over columns of max(0, bed_0 - bed) dx, bed_0 the bed as built at
+  t = 0 (H_s = 0.06 m where dx divides it; at dx = 0.014 m four layers reach 0.056 m, and
+  measured from H_s those missing 4 mm counted as 8e-3 m^2 eroded before the surge came);
 - surge front: the largest x of a water particle + dx/2 (its material, not its phase), every
   0.01 s, against Ritter's dry-bed front x = L_w + 2 sqrt(g h0) t (h0 = 0.1 m), an upper bound.
   The tank ends at x = 2.0 m, so the front stops there.
@@ -84,12 +86,14 @@ def run_case(suspension: bool, dx: float, out: Path, progress: bool, end_time: f
     solver = Solver(scene_from_dict(louvain_dict(dx, effects, end_time), f"louvain ({name})"))
     p = solver.particles
     writer = RunWriter(out / name, "louvain")
-    (lw, hw), (ls, hs) = LOUVAIN_WATER, LOUVAIN_BED
+    ls = LOUVAIN_BED[0]
     water = solver.scene.material_index("water")
     front_t, front_x = [], []
     snaps, stable, rho_dev, min_z = [], True, 0.0, math.inf
     times = [t for t in TIMES if t <= end_time + 1e-12] or [end_time]
     marks = sorted(set(np.round(np.arange(FRONT_EVERY, end_time + 1e-9, FRONT_EVERY), 10)) | set(times))
+    built = p.group < 0
+    bed_0 = interfaces(p.pos[built, 0], p.pos[built, 1], concentration(solver), dx, ls)["bed"]
     with Stopwatch() as clock:
         for t in marks:
             solver.advance_to(t)
@@ -109,7 +113,7 @@ def run_case(suspension: bool, dx: float, out: Path, progress: bool, end_time: f
                 c = concentration(solver)
                 xz = p.pos[fluid, :2]
                 iface = interfaces(xz[:, 0], xz[:, 1], c, dx, ls)
-                eroded = float(np.nansum(np.clip(hs - np.nan_to_num(iface["bed"], nan=0.0), 0.0, None)) * dx)
+                eroded = float(np.nansum(np.clip(bed_0 - np.nan_to_num(iface["bed"], nan=0.0), 0.0, None)) * dx)
                 phase = phase_labels(c, LOWER, UPPER)
                 snaps.append({"t": solver.t, "x": xz[:, 0].copy(), "z": xz[:, 1].copy(), "phase": phase,
                               "interfaces": iface, "eroded_area_m2": eroded,
@@ -121,7 +125,7 @@ def run_case(suspension: bool, dx: float, out: Path, progress: bool, end_time: f
             "front_m": [s["front_m"] for s in snaps], "eroded_area_m2": [s["eroded_area_m2"] for s in snaps],
             "steps": int(solver.steps), "wall_s": clock.seconds, "particles": int(p.n),
             "density_deviation_max": rho_dev, "min_z_m": min_z, "particles_removed": solver.removed,
-            "_front": (np.array(front_t), np.array(front_x)), "_snaps": snaps}
+            "bed_built_m": float(np.nanmean(bed_0)), "_front": (np.array(front_t), np.array(front_x)), "_snaps": snaps}
 
 
 def ritter(t):

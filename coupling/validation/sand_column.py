@@ -13,6 +13,9 @@ Reported for each run, from the particles at rest:
 - runout R: the largest horizontal distance of a soil particle centre from the column's axis,
   + dx/2; and its mean over 16 equal sectors of azimuth (the square base spreads further
   along its diagonals than along its sides).
+- the deposit's extent: the distance from the axis within which 99 % of the sand's volume
+  lies, and its edge, where its mean thickness on 5 mm rings falls below 1 mm
+  (coupling.validation.deposit): the farthest particle is one parcel of dx^3 sand;
 - flank angle: least-squares line z(r) through the top particle (+ dx/2) of each dx x dx
   column of the deposit, r the column centre's distance from the axis, over the columns
   whose top lies between 20 % and 80 % of the deposit height
@@ -37,6 +40,7 @@ from pathlib import Path
 import numpy as np
 
 from coupling.validation.common import load_run_files, pyplot, reference_dir, save_figure, save_run_files
+from coupling.validation.deposit import measures
 from coupling.validation.granular_collapse import REST, collapse, flank_angle
 from sph_core.atomic import atomic_write_json
 from sph_core.output import RunWriter
@@ -52,6 +56,7 @@ MU_MAX = 12000.0
 DXS = (0.005, 0.0025)  # the seed's spacing and half of it
 END = 1.0  # longest simulated time [s]
 SECTORS = 16
+EDGE_BIN = 0.005  # the deposit's thickness profile on bins this wide (the seed's dx) [m]
 SETTLE_S = 0.1  # settled: runout and top moved less than 0.1 dx over this long [s]
 PROGRESS_S = 0.05  # simulated time between progress records [s]
 R0 = B / math.sqrt(math.pi)  # equal-area radius of the base
@@ -135,6 +140,7 @@ def one_run(dx: float, end_time: float, progress: bool, out: Path) -> dict:
         "wall_s": r["wall_s"], "stable": r["stable"], "t_rest_s": float(r["times"][-1]),
         "stopped": r["stopped"], "at_rest": speed_ratio < REST, "final_speed_ratio": speed_ratio,
         "runout_m": float(r["front"][-1]), "runout_sector_mean_m": sector_runout(pos, dx),
+        **measures(pos, dx, 3, H0, EDGE_BIN),
         **deposit(pos, dx), "density_deviation_max": r["rho_dev_max"], "min_z_m": r["min_z"],
         "on_floor": bool(np.all(np.abs(pos[:, :2]) < W)),
         "_solver": s, "_pos": pos, "_times": r["times"], "_front": r["front"],
@@ -222,7 +228,9 @@ def describe(r: dict) -> str:
             f"{run_['steps']} steps, {run_['wall_s']:.0f} s; "
             f"{run_['stopped']} at t = {run_['t_rest_s']:.2f} s "
             f"(max |v|/sqrt(g H0) = {run_['final_speed_ratio']:.3f}); "
-            f"runout {run_['runout_m']:.4f} m (sector mean {run_['runout_sector_mean_m']:.4f} m), "
+            f"runout {run_['runout_m']:.4f} m (sector mean {run_['runout_sector_mean_m']:.4f} m, "
+            f"99 % of the volume within {run_.get('extent_99_m', math.nan):.4f} m, "
+            f"edge {run_.get('edge_m', math.nan):.4f} m), "
             f"height {run_['height_m']:.4f} m, flank angle {run_['flank_angle_deg']:.1f} deg, "
             f"max |rho/rho0 - 1| = {run_['density_deviation_max']:.4f}, min z = {run_['min_z_m']:.4f} m")
     laws_ = ", ".join(f"{k} {v:.4f} m" for k, v in r["runout_laws_m"].items())

@@ -18,6 +18,7 @@ from scipy.optimize import brentq
 
 from coupling.validation import granular_collapse as gc
 from coupling.validation import sand_column as sc
+from coupling.validation.deposit import distances, measures, thickness, volume_extent
 from sph_core.scene import scene_from_dict
 
 ROOT = Path(__file__).resolve().parents[2]  # the repository
@@ -54,23 +55,86 @@ def candidate(name: str, dx: float, case: str = "granular") -> dict:
     return d
 
 
-def one(name: str, dx: float, case: str = "granular") -> dict:
-    """A collapse run until it settles or comes to rest (granular_collapse.collapse): its runout,
-    height, flank angle, front at FRONT_TIMES, cost."""
+def edge_bin(case: str) -> float:
+    """The bins of a case's deposit thickness (deposit.edge) [m]: its seed spacing."""
+    return gc.DX if case == "granular" else sc.EDGE_BIN
+
+
+def kept_run(path: Path) -> tuple[str, str, float, np.ndarray]:
+    """(case, candidate, dx, deposit positions) of a run kept by one(keep=...)."""
+    case, name = Path(path).stem.rsplit("_dx", 1)[0].split("_", 1)  # <case>_<candidate>_dx<dx>
+    with np.load(path) as f:
+        return case, name, float(f["dx"]), f["pos"]
+
+
+def dim_of(case: str) -> int:
+    return 2 if case == "granular" else 3
+
+
+def deposit_measures(case: str, dx: float, pos: np.ndarray) -> dict:
+    """A case's deposit: its farthest particle (+ dx/2), volume extents and edge (deposit.measures)."""
+    height = gc.H0 if case == "granular" else sc.H0
+    return {"farthest_m": float(distances(pos, dim_of(case)).max() + 0.5 * dx),
+            **measures(pos, dx, dim_of(case), height, edge_bin(case))}
+
+
+def profile_figure(kept: list[Path], out: Path) -> Path:
+    """The deposits' thickness against distance (on bins of edge_bin(), or of the coarsest dx)
+    of the runs kept by one(keep=...) in `kept`: a panel per case and candidate, a line per dx."""
+    from coupling.report.plotting import pyplot, save_figure
+
+    runs = {}
+    for path in kept:
+        case, name, dx, pos = kept_run(path)
+        runs.setdefault((case, name), []).append((dx, pos))
+    plt = pyplot()
+    fig, axes = plt.subplots(1, len(runs), figsize=(4.5 * len(runs), 3.6), squeeze=False)
+    for ax, ((case, name), members) in zip(axes[0], sorted(runs.items())):
+        width = max(edge_bin(case), *(dx for dx, _ in members))
+        for dx, pos in sorted(members, reverse=True):
+            inner, h = thickness(distances(pos, dim_of(case)), dx, dim_of(case), width)
+            ax.step(inner + width, 1e3 * h, where="pre", label=f"dx = {1e3 * dx:.3g} mm")
+        ax.set(title=f"{case}, {name}", xlabel="distance [m]", ylabel="mean deposit thickness [mm]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    return save_figure(fig, out)
+
+
+def one(name: str, dx: float, case: str = "granular", keep: Path | None = None) -> dict:
+    """A collapse run until it settles or comes to rest (granular_collapse.collapse): its runout
+    (the farthest particle, the volume extents, the edge), height, flank angle, front at
+    FRONT_TIMES, cost. With `keep` (a folder), the deposit, the front over time and the sand at
+    FRONT_TIMES go to keep/<case>_<name>_dx<dx>.npz."""
     scene = scene_from_dict(candidate(name, dx, case), f"{case} {name} dx={dx}")
+    at = {}
+
+    def record(t, front, speed, pos):
+        for ft in FRONT_TIMES:
+            if abs(t - ft) < 1e-6:
+                at[ft] = pos.copy()
+
     t0 = time.perf_counter()
     if case == "granular":
-        r = gc.collapse(scene, gc.END, True, False, settle_s=0.1)
+        r = gc.collapse(scene, gc.END, True, False, settle_s=0.1, on_chunk=record)
     else:
-        r = gc.collapse(scene, sc.END, True, False, height=sc.H0, front_of=sc.radial_front, settle_s=sc.SETTLE_S)
+        r = gc.collapse(scene, sc.END, True, False, height=sc.H0, front_of=sc.radial_front, settle_s=sc.SETTLE_S,
+                        on_chunk=record)
     pos, times, front = r["pos"], r["times"], r["front"]
     up = scene.dim - 1
+    if keep is not None:
+        Path(keep).mkdir(parents=True, exist_ok=True)
+        np.savez(Path(keep) / f"{case}_{name}_dx{dx:g}.npz", dx=dx, pos=pos, times=times, front=front,
+                 **{f"pos_t{t:g}": v for t, v in at.items()})
     shape = ({"height_m": float(pos[:, 1].max() + 0.5 * dx), "flank_angle_deg": gc.flank_angle(pos[:, 0], pos[:, 1], dx)}
              if case == "granular" else {**sc.deposit(pos, dx), "runout_sector_mean_m": sc.sector_runout(pos, dx)})
     return {"case": case, "candidate": name, "dx": dx, "particles": r["solver"].particles.n,
             "steps": r["solver"].steps, "wall_s": round(time.perf_counter() - t0, 1), "stopped": r["stopped"],
-            "t_end": float(times[-1]), "runout_m": float(front[-1]), **shape, "lowest_m": float(pos[:, up].min()),
+            "t_end": float(times[-1]), "runout_m": float(front[-1]),
+            **{k: v for k, v in deposit_measures(case, dx, pos).items() if k != "farthest_m"},
+            **shape, "lowest_m": float(pos[:, up].min()),
             "front_at": {f"{t:g}": float(np.interp(t, times, front)) if t <= times[-1] else None for t in FRONT_TIMES},
+            "extent_99_at": {f"{t:g}": volume_extent(distances(v, scene.dim), 0.99) for t, v in at.items()},
             "stable": r["stable"], "rho_dev_max": r["rho_dev_max"]}
 
 
