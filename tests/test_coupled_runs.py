@@ -8,6 +8,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -179,13 +180,14 @@ def test_a_signal_stops_at_a_step_with_a_checkpoint_and_says_how_to_resume(scene
 def test_a_second_signal_acts_at_once():
     from sph_core.interrupt import StopRequest
 
+    main_thread = threading.main_thread().ident  # to it: os.kill may reach another thread late on a busy machine
     with StopRequest() as stop:
         assert not stop()
-        os.kill(os.getpid(), signal.SIGINT)
+        signal.pthread_kill(main_thread, signal.SIGINT)
         time.sleep(0.01)
         assert stop() and stop.signum == signal.SIGINT  # the first one only asks
         with pytest.raises(KeyboardInterrupt):
-            os.kill(os.getpid(), signal.SIGINT)
+            signal.pthread_kill(main_thread, signal.SIGINT)
             time.sleep(0.01)
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
 

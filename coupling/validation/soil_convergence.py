@@ -79,21 +79,27 @@ def deposit_measures(case: str, dx: float, pos: np.ndarray) -> dict:
 
 
 def profile_figure(kept: list[Path], out: Path) -> Path:
-    """The deposits' thickness against distance (on bins of edge_bin(), or of the coarsest dx)
-    of the runs kept by one(keep=...) in `kept`: a panel per case and candidate, a line per dx."""
+    """The deposits' thickness against distance (on the bins of edge_bin()) of the runs kept by
+    one(keep=...) in `kept`: a panel per case and candidate, a line per dx."""
     from coupling.report.plotting import pyplot, save_figure
 
     runs = {}
     for path in kept:
         case, name, dx, pos = kept_run(path)
         runs.setdefault((case, name), []).append((dx, pos))
+    try:
+        laws = sc.laws()
+    except FileNotFoundError:  # ../shared/reference not beside the repository
+        laws = {}
     plt = pyplot()
     fig, axes = plt.subplots(1, len(runs), figsize=(4.5 * len(runs), 3.6), squeeze=False)
     for ax, ((case, name), members) in zip(axes[0], sorted(runs.items())):
-        width = max(edge_bin(case), *(dx for dx, _ in members))
+        width = edge_bin(case)
         for dx, pos in sorted(members, reverse=True):
             inner, h = thickness(distances(pos, dim_of(case)), dx, dim_of(case), width)
-            ax.step(inner + width, 1e3 * h, where="pre", label=f"dx = {1e3 * dx:.3g} mm")
+            ax.stairs(1e3 * h, np.append(inner, inner[-1] + width), label=f"dx = {1e3 * dx:.3g} mm")
+        if case == "sand-column" and "lube2004_runout_high" in laws:
+            ax.axvline(laws["lube2004_runout_high"], color="k", ls="--", lw=0.8, label="Lube et al. 2004 runout")
         ax.set(title=f"{case}, {name}", xlabel="distance [m]", ylabel="mean deposit thickness [mm]")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
