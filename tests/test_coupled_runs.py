@@ -161,7 +161,7 @@ def wait_for(path: Path, text: str | None, process, timeout: float = 120.0) -> N
 ])
 def test_a_signal_stops_at_a_step_with_a_checkpoint_and_says_how_to_resume(scene, args, sig, started, tmp_path):
     run = subprocess.Popen(kolk("run", scene, *args, "--until", "300", "--out", tmp_path, "--quiet", "--json"),
-                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=default_signals)
     wait_for(tmp_path / started[0], started[1], run)
     time.sleep(0.3)
     run.send_signal(sig)
@@ -177,19 +177,30 @@ def test_a_signal_stops_at_a_step_with_a_checkpoint_and_says_how_to_resume(scene
     assert saved == pytest.approx(t, rel=1e-5)  # the status prints 6 digits
 
 
+def default_signals() -> None:
+    """SIGINT and SIGTERM at their defaults: a suite started in the background by a shell
+    without job control inherits SIGINT ignored, and a run keeps an ignored signal ignored."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
 def test_a_second_signal_acts_at_once():
     from sph_core.interrupt import StopRequest
 
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)  # as in an interactive session
     main_thread = threading.main_thread().ident  # to it: os.kill may reach another thread late on a busy machine
-    with StopRequest() as stop:
-        assert not stop()
-        signal.pthread_kill(main_thread, signal.SIGINT)
-        time.sleep(0.01)
-        assert stop() and stop.signum == signal.SIGINT  # the first one only asks
-        with pytest.raises(KeyboardInterrupt):
+    try:
+        with StopRequest() as stop:
+            assert not stop()
             signal.pthread_kill(main_thread, signal.SIGINT)
             time.sleep(0.01)
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+            assert stop() and stop.signum == signal.SIGINT  # the first one only asks
+            with pytest.raises(KeyboardInterrupt):
+                signal.pthread_kill(main_thread, signal.SIGINT)
+                time.sleep(0.01)
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    finally:
+        signal.signal(signal.SIGINT, before)
 
 
 # --- SIGKILL anywhere ----------------------------------------------------------------------
