@@ -31,7 +31,10 @@ def main():
         if not args.keep or not kept:
             ap.error(f"--figure needs --keep DIR with kept runs (found none in {args.keep!r})")
         for path in kept:
-            case, name, dx, pos = kept_run(path)
+            try:
+                case, name, dx, pos = kept_run(path)
+            except (KeyError, ValueError, OSError) as e:
+                ap.error(f"--keep {args.keep}: {path.name} is not a run kept by --keep ({e})")
             print(json.dumps({"case": case, "candidate": name, "dx": dx, **deposit_measures(case, dx, pos)}))
         print(profile_figure(kept, Path(args.figure)))
         return

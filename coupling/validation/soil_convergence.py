@@ -73,9 +73,8 @@ def dim_of(case: str) -> int:
 
 def deposit_measures(case: str, dx: float, pos: np.ndarray) -> dict:
     """A case's deposit: its farthest particle (+ dx/2), volume extents and edge (deposit.measures)."""
-    height = gc.H0 if case == "granular" else sc.H0
-    return {"farthest_m": float(distances(pos, dim_of(case)).max() + 0.5 * dx),
-            **measures(pos, dx, dim_of(case), height, edge_bin(case))}
+    farthest, height = (gc.front_2d, gc.H0) if case == "granular" else (sc.radial_front, sc.H0)
+    return {"farthest_m": farthest(pos, dx), **measures(pos, dx, dim_of(case), height, edge_bin(case))}
 
 
 def profile_figure(kept: list[Path], out: Path) -> Path:
