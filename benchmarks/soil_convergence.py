@@ -15,14 +15,14 @@ import argparse
 import json
 from pathlib import Path
 
-from coupling.validation.soil_convergence import CANDIDATES, deposit_measures, kept_run, one, profile_figure
+from coupling.validation.soil_convergence import CANDIDATES, deposit_measures, kept_run, known, one, profile_figure
 
 
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--case", choices=("granular", "sand-column"), default="granular")
     ap.add_argument("--dx", help="spacings [m], comma-separated (default 0.004,0.00283,0.002; sand-column 0.005)")
-    ap.add_argument("--only", default=",".join(CANDIDATES), help=f"candidates (default all: {', '.join(CANDIDATES)})")
+    ap.add_argument("--only", default=",".join(CANDIDATES), help=f"candidates, or candidates joined by + (default all: {', '.join(CANDIDATES)})")
     ap.add_argument("--keep", help="a folder for each run's deposit and history (npz)")
     ap.add_argument("--figure", help="with --keep: draw the kept deposits' thickness profiles to this PNG, run nothing")
     args = ap.parse_args()
@@ -38,7 +38,7 @@ def main():
             print(json.dumps({"case": case, "candidate": name, "dx": dx, **deposit_measures(case, dx, pos)}))
         print(profile_figure(kept, Path(args.figure)))
         return
-    unknown = sorted(set(args.only.split(",")) - set(CANDIDATES))
+    unknown = sorted(name for name in set(args.only.split(",")) if not known(name))
     if unknown:
         ap.error(f"--only {args.only}: no candidate {', '.join(unknown)} (candidates: {', '.join(CANDIDATES)})")
     text = args.dx or ("0.004,0.00283,0.002" if args.case == "granular" else "0.005")

@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from sph_core.kernel import w
 from sph_core.neighbours import counting_sort
@@ -78,26 +78,30 @@ def _level(pos, vol, points, p, up, order, start, lo, nx, ny, h, sigma, dz, z_fl
     zc = np.empty(m)
     for k in range(m):
         zc[k] = pos[cand[k], up]
-    by_z = np.argsort(zc)  # lowest first
-    z = zc[by_z[0]] if math.isnan(z_floor) else z_floor
-    z_end = zc[by_z[m - 1]] + h
+    z_low, z_high = zc.min(), zc.max()
+    nz = int((z_high - z_low) / h) + 1
+    bins = np.empty(m, np.int64)  # the candidates binned by height in slabs of h (no argsort to compile)
+    for k in range(m):
+        bins[k] = int((zc[k] - z_low) / h)
+    by_z = np.empty(m, np.int64)
+    slab = np.zeros(nz + 1, np.int64)
+    counting_sort(bins, nz, by_z, slab)
+    z = z_low if math.isnan(z_floor) else z_floor
+    z_end = z_high + h
     z_enter = z + 2.0 * h if not math.isnan(z_floor) else math.inf
-    first = 0
     inside = False
     prev_z = z
     prev_s = 0.0
     while z <= z_end:
-        while first < m and zc[by_z[first]] <= z - h:
-            first += 1
         s = 0.0
-        for k in range(first, m):
-            j = by_z[k]
-            dzj = zc[j] - z
-            if dzj >= h:
-                break
-            d2 = r2[j] + dzj * dzj
-            if d2 < h * h:
-                s += w(math.sqrt(d2), h, sigma) * vol[cand[j]]
+        b = int(math.floor((z - z_low) / h))  # the slabs within h of z: b - 1, b, b + 1
+        for c in range(max(b - 1, 0), min(b + 2, nz)):
+            for k in range(slab[c], slab[c + 1]):
+                j = by_z[k]
+                dzj = zc[j] - z
+                d2 = r2[j] + dzj * dzj
+                if d2 < h * h:
+                    s += w(math.sqrt(d2), h, sigma) * vol[cand[j]]
         if inside and s < THRESHOLD:
             return prev_z + (z - prev_z) * (prev_s - THRESHOLD) / (prev_s - s)
         inside = inside or s >= THRESHOLD
@@ -108,7 +112,7 @@ def _level(pos, vol, points, p, up, order, start, lo, nx, ny, h, sigma, dz, z_fl
     return math.nan
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def levels(pos, vol, select, points, h, sigma, dz, on_floor, bottom):
     """Level of the selected particles' top above each horizontal point (points: (m, dim - 1),
     the vertical axis is the last of pos's first dim columns); nan where there is none. With
@@ -132,7 +136,7 @@ def levels(pos, vol, select, points, h, sigma, dz, on_floor, bottom):
     nx = max(1, int((hi[0] - lo[0]) / h) + 1)
     ny = max(1, int((hi[1] - lo[1]) / h) + 1) if up == 2 else 1
     order, start = _column_bins(pos, select, up, lo, h, nx, ny)
-    for p in prange(points.shape[0]):
+    for p in range(points.shape[0]):  # a few probes, or one profile: a parallel loop compiles for seconds
         out[p] = _level(pos, vol, points, p, up, order, start, lo, nx, ny, h, sigma, dz, z_floor)
     return out
 

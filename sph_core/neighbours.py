@@ -102,11 +102,24 @@ def is_sorted(keys):
     return True
 
 
-@njit(cache=True, parallel=True)
 def gather_rows(src, order, dst):
-    """dst[k] = src[order[k]] for 1D or 2D arrays (rows)."""
+    """dst[k] = src[order[k]] for 1D or 2D arrays (rows). Element by element: a row assigned
+    whole makes numba compile its shape-mismatch message, seconds of a cold start."""
+    (_gather_1d if src.ndim == 1 else _gather_2d)(src, order, dst)
+
+
+@njit(cache=True, parallel=True)
+def _gather_1d(src, order, dst):
     for k in prange(order.size):
         dst[k] = src[order[k]]
+
+
+@njit(cache=True, parallel=True)
+def _gather_2d(src, order, dst):
+    for k in prange(order.size):
+        i = order[k]
+        for c in range(src.shape[1]):
+            dst[k, c] = src[i, c]
 
 
 @njit(cache=True, inline="always")

@@ -26,6 +26,8 @@ FIRST_WAIT_S = 0.5  # wall time at one count before the next probe of another
 MAX_WAIT_S = 16.0  # the wait doubles after each probe that lost, up to this
 GAIN = 0.1  # a probe's typical step must be this much faster to switch
 HOPELESS = 1.5  # a probe stops once its steps took this many times the current count's typical one
+STALL = 3.0  # a step this many times the current count's typical one at the last decision, and
+STALLED_STEPS = 2  # this many in a row: the load changed, probe now
 
 
 def layer_note() -> str:
@@ -84,7 +86,10 @@ class ThreadTuner:
     one, after two steps, or after one that took twice that (a count that stalls, or fewer
     threads on a quiet machine, costs a step or two). Each probe that lost doubles the wait,
     to MAX_WAIT_S, a switch resets it: a load that comes or goes is followed within seconds,
-    and quiet runs probe rarely."""
+    and quiet runs probe rarely. A load that arrives between probes is met at once: after
+    STALLED_STEPS steps in a row that took STALL times the typical step of the last decision,
+    those steps are the current count's window and a probe starts (a short run that met the
+    load after its first probe had run on stalled threads until the next one)."""
 
     def __init__(self, most: int, clock=time.perf_counter) -> None:
         self.ladder = sorted({max(1, most >> k) for k in range(most.bit_length())}, reverse=True)
@@ -96,6 +101,8 @@ class ThreadTuner:
         self.probe: tuple[int, Window, float] | None = None  # (level, its steps, current typical) while probing
         self.probes = 0
         self.steps_at: dict[int, int] = {}  # thread count -> steps run at it
+        self.reference = 0.0  # the current count's typical step at the last decision (0: none yet)
+        self.stalled = Window()  # the steps in a row since that took STALL times the reference
 
     @property
     def threads(self) -> int:
@@ -109,9 +116,18 @@ class ThreadTuner:
         if self.probe is None:
             self.recent.add(seconds)
             self.recent.trim()
-            if len(self.ladder) > 1 and self.recent.full() and self.clock() >= self.next_probe:
-                self.probe = (self._candidate(), Window(), self.recent.typical())
-                self.probes += 1
+            if len(self.ladder) == 1:
+                return
+            if self.reference and seconds > STALL * self.reference:
+                self.stalled.add(seconds)
+                if len(self.stalled.times) >= STALLED_STEPS:  # the load changed: probe now
+                    self.recent, self.stalled, self.wait = self.stalled, Window(), FIRST_WAIT_S
+                    self._start_probe()
+                    return
+            elif self.stalled.times:
+                self.stalled = Window()
+            if self.recent.full() and self.clock() >= self.next_probe:
+                self._start_probe()
             return
         level, times, usual = self.probe
         times.add(seconds)
@@ -122,9 +138,15 @@ class ThreadTuner:
         self.probe = None
         if not hopeless and times.typical() < (1.0 - GAIN) * usual:
             self.level, self.recent, self.wait = level, times, FIRST_WAIT_S  # soon back, if noise won
+            self.reference = times.typical()
         else:
             self.wait = min(2.0 * self.wait, MAX_WAIT_S)
+            self.reference = usual
         self.next_probe = self.clock() + self.wait
+
+    def _start_probe(self) -> None:
+        self.probe = (self._candidate(), Window(), self.recent.typical())
+        self.probes += 1
 
     def _candidate(self) -> int:
         """The level a probe tries: one down the ladder, or back up from the bottom; from the

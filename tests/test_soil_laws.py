@@ -159,6 +159,18 @@ def test_richardson_recovers_the_limit_and_order_of_a_power_law_and_refuses_osci
     assert all(math.isnan(x) for x in richardson((0.004, 0.00283, 0.002), (0.142, 0.146, 0.1455)))
 
 
+def test_diagnosis_candidates_combine_with_plus():
+    from coupling.validation.soil_convergence import candidate, known
+
+    both = candidate("mu_max_3000+extrapolated_wall_stress", 0.0075, "sand-column")
+    assert both["materials"][0]["max_viscosity"] == 3000.0
+    assert both["boundary"] == {"wall_stress": "extrapolated"}
+    assert candidate("seed", 0.0075, "sand-column")["materials"][0]["max_viscosity"] != 3000.0
+    assert known("mu_max_3000+mach_0.035") and not known("mu_max_3000+mach_0.04")
+    with pytest.raises(ValueError, match="no candidate 'mach_0.04'"):
+        candidate("mu_max_3000+mach_0.04", 0.0075, "sand-column")
+
+
 def test_the_deposits_extent_and_edge_ignore_a_straggler_and_do_not_scale_with_dx():
     """A cone of sand, radius 0.06 m, sampled on cubic lattices of three spacings (their stairs off the cone by up to a spacing), plus one
     parcel left 2 cm ahead: the farthest particle moves with it, the 99 % extent and the edge

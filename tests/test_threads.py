@@ -5,7 +5,7 @@ import numba
 import numpy as np
 import pytest
 
-from sph_core.threads import FIRST_WAIT_S, MAX_WAIT_S, ThreadTuner
+from sph_core.threads import FIRST_WAIT_S, MAX_WAIT_S, STALLED_STEPS, ThreadTuner
 
 QUIET = {2: 1.0e-3, 1: 1.6e-3}  # seconds a step, by thread count
 LOADED = {2: 40e-3, 1: 1.7e-3}  # a thread without its core stalls every parallel region
@@ -43,6 +43,30 @@ def test_the_tuner_keeps_the_faster_count_and_follows_the_load():
     assert m.now - t0 >= 60.0
     back = m.run(tuner, MAX_WAIT_S + 1.0, QUIET)
     assert tuner.threads == 2 and back[2] > back[1]  # the load has gone: back on 2 within 16 s
+
+
+def test_a_load_that_arrives_between_probes_is_met_within_a_few_steps():
+    """A short run (a bench after its warm-up) that meets the load after its probes had found
+    2 threads faster: it goes to 1 thread after STALLED_STEPS stalled steps, not at the next
+    probe, seconds later."""
+    m = Machine()
+    tuner = ThreadTuner(2, clock=m.clock)
+    m.run(tuner, 4.0, QUIET)
+    assert tuner.threads == 2 and tuner.next_probe - m.now > 1.0  # the next probe is over a second away
+    loaded = m.run(tuner, 0.5, LOADED)
+    assert tuner.threads == 1 and loaded[2] == STALLED_STEPS
+    assert loaded[1] > 0.8 * 0.5 / LOADED[1]  # at 0.84 of staying on 1 thread: the stalled steps cost 0.08 s
+
+
+def test_lone_slow_steps_on_a_quiet_machine_start_no_probe():
+    m = Machine()
+    tuner = ThreadTuner(2, clock=m.clock)
+    m.run(tuner, 4.0, QUIET)  # the next periodic probe 3 s away
+    probes = tuner.probes
+    for _ in range(50):  # every 20th step delayed 5x (the system's hiccups)
+        m.run(tuner, 19 * QUIET[2], QUIET)
+        m.run(tuner, 1e-9, {2: 5 * QUIET[2], 1: 5 * QUIET[1]})
+    assert tuner.probes == probes and tuner.threads == 2
 
 
 def test_a_switch_that_noise_won_is_taken_back_within_a_second():

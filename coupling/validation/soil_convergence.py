@@ -30,14 +30,26 @@ PROBES = ("scour_x0_5", "scour_x2", "scour_x5")  # its scour monitors, 0.5, 2 an
 ORDER_RANGE = (0.05, 8.0)  # observed orders searched
 
 
+def known(name: str) -> bool:
+    """A candidate, or candidates joined by "+" (each change applied in turn)."""
+    return all(part in CANDIDATES for part in name.split("+"))
+
+
 def candidate(name: str, dx: float, case: str = "granular") -> dict:
     """The scene of a collapse ("granular": 2D, "sand-column": 3D) at dx with one change:
     seed (none); mu_max_3000 (the cap of eq. 14 at 3000 Pa s: less creep below yield);
     mach_0.035 (c twice as high: less acoustic noise in p sin Phi); dynamic_walls (the floor
     keeps its own density instead of taking the soil's pressure); extrapolated_wall_stress (the
     floor takes the soil's stress carried to it by its gradient: the basal friction); support_3
-    (kernel support 3 dx); mu_i (the mu(I) law, physics/soil/mu_i.py)."""
+    (kernel support 3 dx); mu_i (the mu(I) law, physics/soil/mu_i.py). Changes joined by "+"
+    (mu_max_3000+dynamic_walls) are applied together."""
     d = gc.scene_dict(dx) if case == "granular" else sc.scene_dict(dx)
+    for part in name.split("+"):
+        _apply(d, part)
+    return d
+
+
+def _apply(d: dict, name: str) -> None:
     if name == "mu_max_3000":
         d["materials"][0]["max_viscosity"] = 3000.0
     elif name == "mach_0.035":
@@ -52,7 +64,6 @@ def candidate(name: str, dx: float, case: str = "granular") -> dict:
         d["effects"]["soil"] = {"model": "mu-i"}
     elif name != "seed":
         raise ValueError(f"no candidate {name!r} (candidates: {', '.join(CANDIDATES)})")
-    return d
 
 
 def edge_bin(case: str) -> float:
