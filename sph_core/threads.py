@@ -24,6 +24,7 @@ WINDOW_S = 0.1  # seconds, and
 MIN_STEPS = 3  # steps at the least, that a comparison of two counts takes from each
 FIRST_WAIT_S = 0.5  # wall time at one count before the next probe of another
 MAX_WAIT_S = 16.0  # the wait doubles after each probe that lost, up to this
+GAP_STEPS = 50  # and is this many typical steps at the least (a probe costs about one step)
 GAIN = 0.1  # a probe's typical step must be this much faster to switch
 HOPELESS = 1.5  # a probe stops once its steps took this many times the current count's typical one
 STALL = 3.0  # a step this many times the current count's typical one at the last decision, and
@@ -86,7 +87,8 @@ class ThreadTuner:
     one, after two steps, or after one that took twice that (a count that stalls, or fewer
     threads on a quiet machine, costs a step or two). Each probe that lost doubles the wait,
     to MAX_WAIT_S, a switch resets it: a load that comes or goes is followed within seconds,
-    and quiet runs probe rarely. A load that arrives between probes is met at once: after
+    and quiet runs probe rarely. The wait is GAP_STEPS typical steps at the least, so probes
+    cost about 2 % of a run whose steps take seconds. A load that arrives between probes is met at once: after
     STALLED_STEPS steps in a row that took STALL times the typical step of the last decision,
     those steps are the current count's window and a probe starts (a short run that met the
     load after its first probe had run on stalled threads until the next one)."""
@@ -142,7 +144,7 @@ class ThreadTuner:
         else:
             self.wait = min(2.0 * self.wait, MAX_WAIT_S)
             self.reference = usual
-        self.next_probe = self.clock() + self.wait
+        self.next_probe = self.clock() + max(self.wait, GAP_STEPS * self.reference)
 
     def _start_probe(self) -> None:
         self.probe = (self._candidate(), Window(), self.recent.typical())

@@ -5,7 +5,7 @@ import numba
 import numpy as np
 import pytest
 
-from sph_core.threads import FIRST_WAIT_S, MAX_WAIT_S, STALLED_STEPS, ThreadTuner
+from sph_core.threads import FIRST_WAIT_S, GAP_STEPS, MAX_WAIT_S, STALLED_STEPS, ThreadTuner
 
 QUIET = {2: 1.0e-3, 1: 1.6e-3}  # seconds a step, by thread count
 LOADED = {2: 40e-3, 1: 1.7e-3}  # a thread without its core stalls every parallel region
@@ -67,6 +67,17 @@ def test_lone_slow_steps_on_a_quiet_machine_start_no_probe():
         m.run(tuner, 19 * QUIET[2], QUIET)
         m.run(tuner, 1e-9, {2: 5 * QUIET[2], 1: 5 * QUIET[1]})
     assert tuner.probes == probes and tuner.threads == 2
+
+
+def test_steps_of_seconds_are_probed_every_gap_steps_at_most():
+    """A million-particle step takes seconds: probes every 0.5-16 s would put a third of the
+    steps on the slower count (10 of 32 in a 3D bench at 1M particles)."""
+    m = Machine()
+    tuner = ThreadTuner(2, clock=m.clock)
+    slow = {2: 1.8, 1: 3.0}
+    taken = m.run(tuner, 400 * slow[2], slow)
+    assert taken[1] <= 2 + 2 * (sum(taken.values()) // GAP_STEPS)  # the first probe, then one every GAP_STEPS
+    assert taken[1] < 0.05 * taken[2]
 
 
 def test_a_switch_that_noise_won_is_taken_back_within_a_second():
