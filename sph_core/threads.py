@@ -88,10 +88,10 @@ class ThreadTuner:
     threads on a quiet machine, costs a step or two). Each probe that lost doubles the wait,
     to MAX_WAIT_S, a switch resets it: a load that comes or goes is followed within seconds,
     and quiet runs probe rarely. The wait is GAP_STEPS typical steps at the least, so probes
-    cost about 2 % of a run whose steps take seconds. A load that arrives between probes is met at once: after
-    STALLED_STEPS steps in a row that took STALL times the typical step of the last decision,
-    those steps are the current count's window and a probe starts (a short run that met the
-    load after its first probe had run on stalled threads until the next one)."""
+    cost about 2 % of a run whose steps take seconds. A load that arrives between probes is
+    met at once: after STALLED_STEPS steps in a row that took STALL times the typical step of
+    the last decision, those steps are the current count's window and a probe starts (before,
+    a run that met the load after a probe stayed on stalled threads until the next one)."""
 
     def __init__(self, most: int, clock=time.perf_counter) -> None:
         self.ladder = sorted({max(1, most >> k) for k in range(most.bit_length())}, reverse=True)
