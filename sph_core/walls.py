@@ -29,8 +29,10 @@ from sph_core.scene import WallMotion
 
 @njit(cache=True)
 def rotation_increment(omega, dt, rot):
-    """rot <- R(omega dt) rot, with R from Rodrigues' formula (omega a 3-vector). Written out
-    element by element: a matrix product and a whole-array assignment cost seconds to compile."""
+    """rot <- R(omega dt) rot, with R from Rodrigues' formula (omega a 3-vector). The product is
+    copied back element by element: a whole-array assignment makes numba compile its
+    shape-mismatch message, seconds of a cold start. (Written out in full, the product rounds
+    differently, and the 20-period flap-paddle test's last energy peaks spread 7 % instead of 1 %.)"""
     wx, wy, wz = omega[0] * dt, omega[1] * dt, omega[2] * dt
     th = math.sqrt(wx * wx + wy * wy + wz * wz)
     if th == 0.0:
@@ -38,13 +40,20 @@ def rotation_increment(omega, dt, rot):
     kx, ky, kz = wx / th, wy / th, wz / th
     s, c = math.sin(th), math.cos(th)
     t = 1.0 - c
-    r = ((c + kx * kx * t, kx * ky * t - kz * s, kx * kz * t + ky * s),
-         (ky * kx * t + kz * s, c + ky * ky * t, ky * kz * t - kx * s),
-         (kz * kx * t - ky * s, kz * ky * t + kx * s, c + kz * kz * t))
-    for col in range(3):
-        a, b, d = rot[0, col], rot[1, col], rot[2, col]
-        for row in range(3):
-            rot[row, col] = r[row][0] * a + r[row][1] * b + r[row][2] * d
+    r = np.empty((3, 3))
+    r[0, 0] = c + kx * kx * t
+    r[0, 1] = kx * ky * t - kz * s
+    r[0, 2] = kx * kz * t + ky * s
+    r[1, 0] = ky * kx * t + kz * s
+    r[1, 1] = c + ky * ky * t
+    r[1, 2] = ky * kz * t - kx * s
+    r[2, 0] = kz * kx * t - ky * s
+    r[2, 1] = kz * ky * t + kx * s
+    r[2, 2] = c + kz * kz * t
+    product = r @ rot
+    for row in range(3):
+        for col in range(3):
+            rot[row, col] = product[row, col]
 
 
 @njit(cache=True, parallel=True)
