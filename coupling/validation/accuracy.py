@@ -10,8 +10,8 @@ coupling steps (docs/accuracy-cost.md):
   macro step ten times smaller than the smallest: macro step H;
 - soil (coupling.validation.soil_convergence), for each soil law: the 2D granular collapse's and
   the 3D sand column's deposit edge, runout (farthest particle), height and flank angle, the
-  2D unberthing's largest scour at 0.5, 2 and 5 m; no reference but the value they tend to (Richardson, from the three spacings), and
-  the error is against that.
+  2D unberthing's largest scour at 0.5, 2 and 5 m; no reference but the value they tend to
+  (Richardson, from the three spacings), and the error is against that.
 
 For each point: the parameter, particles, steps, wall seconds and the error; the observed order
 is the least-squares slope of log(error) against log(parameter). Writes accuracy.csv,
