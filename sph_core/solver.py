@@ -240,6 +240,7 @@ class Solver:
         if self.tuner is None:
             return self._step(dt)
         outside = numba.get_num_threads()  # what the caller set, for whatever runs between steps
+        self.tuner.poll()
         numba.set_num_threads(self.tuner.threads)
         try:
             t0 = time.perf_counter()

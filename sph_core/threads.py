@@ -8,13 +8,16 @@ slower than `omp` on a quiet machine in 3 of 4 rounds; OMP_WAIT_POLICY=passive h
 scenes on a quiet machine (measurements: docs/performance.md).
 
 So the solver keeps numba's layer and tunes its thread count: it times its steps and now and
-then a few at the next count down (or back up), keeping whichever ran faster. Results do not
+then a few at the next count down (or back up), keeping whichever ran faster. Where the kernel
+says how many threads of other programs are ready to run (Linux: others_running), it starts on
+and drops to the cores they leave, and probes up only into free cores. Results do not
 depend on the thread count (every parallel loop writes its own entries; the reductions are
 integer counts and minima), so switching changes only the speed. KOLK_TUNE_THREADS=0 keeps the
 count fixed.
 """
 from __future__ import annotations
 
+import math
 import os
 import time
 from collections import deque
@@ -29,6 +32,56 @@ GAIN = 0.1  # a probe's typical step must be this much faster to switch
 HOPELESS = 1.5  # a probe stops once its steps took this many times the current count's typical one
 STALL = 3.0  # a step this many times the current count's typical one at the last decision, and
 STALLED_STEPS = 2  # this many in a row: the load changed, probe now
+POLL_S = 0.05  # seconds between readings of the run queue before a step (about 0.1 % of the time)
+SAMPLES = 3  # readings of the run queue whose least counts (busy_cores)
+
+
+def _own_running() -> int:
+    """This process's threads in state R (/proc/self/task)."""
+    own = 0
+    for tid in os.listdir("/proc/self/task"):
+        with open(f"/proc/self/task/{tid}/stat", "rb") as f:
+            stat = f.read()
+        own += stat[stat.rindex(b")") + 2] == ord("R")
+    return own
+
+
+def others_running() -> int | None:
+    """Threads of other programs ready to run on this machine now: the kernel's count of
+    runnable threads (/proc/loadavg, this reader included) less this process's own in state R
+    (/proc/self/task, read before and after: a numba thread that stops spinning in between
+    is not taken for another program); None where /proc does not say (not Linux). About
+    70 microseconds."""
+    try:
+        before = _own_running()
+        with open("/proc/loadavg", "rb") as f:
+            running = int(f.read().split()[3].split(b"/")[0])
+        own = max(before, _own_running())
+    except (OSError, ValueError, IndexError):
+        return None
+    return max(0, running - own)
+
+
+def busy_cores(others=others_running) -> int | None:
+    """Cores other programs hold: the least of SAMPLES readings of `others`, 0.5 ms apart, taken
+    only while each says some are (a program that ran for an instant does not count)."""
+    least = None
+    for k in range(SAMPLES):
+        if k:
+            time.sleep(5e-4)
+        busy = others()
+        if busy is None or busy == 0:
+            return busy
+        least = busy if least is None else min(least, busy)
+    return least
+
+
+def cores() -> int:
+    """Cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
 
 
 def layer_note() -> str:
@@ -91,9 +144,14 @@ class ThreadTuner:
     cost about 2 % of a run whose steps take seconds. A load that arrives between probes is
     met at once: after STALLED_STEPS steps in a row that took STALL times the typical step of
     the last decision, those steps are the current count's window and a probe starts (before,
-    a run that met the load after a probe stayed on stalled threads until the next one)."""
+    a run that met the load after a probe stayed on stalled threads until the next one).
+    Where `others` (others_running) counts the threads of other programs ready to run, the
+    tuner starts on the cores they leave, drops to them at the first stalled step or before a
+    step every POLL_S (poll; no probe: a stalled step of a small scene costs 30-60 steps of one
+    thread) and skips a probe up that would need a core they hold, checking again every
+    FIRST_WAIT_S."""
 
-    def __init__(self, most: int, clock=time.perf_counter) -> None:
+    def __init__(self, most: int, clock=time.perf_counter, others=others_running, n_cores: int | None = None) -> None:
         self.ladder = sorted({max(1, most >> k) for k in range(most.bit_length())}, reverse=True)
         self.level = 0
         self.clock = clock
@@ -105,11 +163,37 @@ class ThreadTuner:
         self.steps_at: dict[int, int] = {}  # thread count -> steps run at it
         self.reference = 0.0  # the current count's typical step at the last decision (0: none yet)
         self.stalled = Window()  # the steps in a row since that took STALL times the reference
+        self.fastest = math.inf  # the fastest step at the current count: the reference until there is one
+        self.next_poll = clock() + POLL_S
+        self.others = others
+        self.cores = cores() if n_cores is None else n_cores
+        if len(self.ladder) > 1:
+            busy = busy_cores(others)
+            if busy is not None:
+                self.level = self._fitting(busy)
+
+    def _fitting(self, busy: int) -> int:
+        """The ladder's level of the most threads that fit the cores `busy` threads leave."""
+        free = max(1, self.cores - busy)
+        return next((k for k, n in enumerate(self.ladder) if n <= free), len(self.ladder) - 1)
+
+    def _busy_level(self) -> int | None:
+        """The level that fits the cores other programs leave now, or None where unknown."""
+        busy = busy_cores(self.others)
+        return None if busy is None else self._fitting(busy)
 
     @property
     def threads(self) -> int:
         """The count the next step runs at."""
         return self.ladder[self.probe[0] if self.probe else self.level]
+
+    def poll(self) -> None:
+        """Before a step: every POLL_S, down to the cores other programs leave if they hold one
+        of ours (a load that came while the caller paused costs no stalled step)."""
+        now = self.clock()
+        if self.probe is None and now >= self.next_poll:
+            self.next_poll = now + POLL_S
+            self._leave_busy_cores()
 
     def record(self, seconds: float) -> None:
         """After a step that took `seconds` at `threads`."""
@@ -119,6 +203,11 @@ class ThreadTuner:
             self.recent.add(seconds)
             self.recent.trim()
             if len(self.ladder) == 1:
+                return
+            if not self.reference and self.recent.full():
+                self.reference = self.recent.typical()
+            usual, self.fastest = self.reference or self.fastest, min(self.fastest, seconds)
+            if seconds > STALL * usual and not self.stalled.times and self._leave_busy_cores():
                 return
             if self.reference and seconds > STALL * self.reference:
                 self.stalled.add(seconds)
@@ -140,14 +229,32 @@ class ThreadTuner:
         self.probe = None
         if not hopeless and times.typical() < (1.0 - GAIN) * usual:
             self.level, self.recent, self.wait = level, times, FIRST_WAIT_S  # soon back, if noise won
+            self.fastest = min(times.times)
             self.reference = times.typical()
         else:
             self.wait = min(2.0 * self.wait, MAX_WAIT_S)
             self.reference = usual
         self.next_probe = self.clock() + max(self.wait, GAP_STEPS * self.reference)
 
+    def _leave_busy_cores(self) -> bool:
+        """Down to the cores other programs leave, if they hold one of ours (at a stalled step
+        and in poll); whether it switched."""
+        fits = self._busy_level() if self.level < len(self.ladder) - 1 else None
+        if fits is None or fits <= self.level:
+            return False
+        self.level, self.recent, self.stalled, self.reference = fits, Window(), Window(), 0.0
+        self.fastest, self.wait = math.inf, FIRST_WAIT_S
+        self.next_probe = self.clock() + FIRST_WAIT_S
+        return True
+
     def _start_probe(self) -> None:
-        self.probe = (self._candidate(), Window(), self.recent.typical())
+        candidate = self._candidate()
+        if candidate < self.level:  # up the ladder: only into cores no other program holds
+            fits = self._busy_level()
+            if fits is not None and fits > candidate:
+                self.next_probe = self.clock() + max(FIRST_WAIT_S, GAP_STEPS * self.reference)
+                return
+        self.probe = (candidate, Window(), self.recent.typical())
         self.probes += 1
 
     def _candidate(self) -> int:
