@@ -83,7 +83,9 @@ class Solver:
             self.halo = Halo(comm, p, scene, self.h * (1.0 + scene.skin))
         self.fields = ParticleFields(active_fields(scene, self.no_slip, self.extrapolated_stress), p.n)
         lo, hi = scene.domain
-        self.neighbours = nb = NeighbourLists(lo, hi, self.h, scene.skin, p.n, self.dim, from_fluid, scene.source)
+        # with generalised walls every pass reads only the fluid around a wall particle (the
+        # rates pass's wall sums over walls are rewritten by the wall passes or add zeros)
+        self.neighbours = nb = NeighbourLists(lo, hi, self.h, scene.skin, p.n, self.dim, generalised, scene.source)
         self.walls = WallGroups(scene, self.groups)
         self.walls.place(p)
         self.jets = Jets(scene, self.groups)
