@@ -140,29 +140,60 @@ def _gap(v, c, n, low, cell):
     return 0.0
 
 
-@njit(cache=True, inline="always")
-def sphere_row(x, key, k, origin, cell, split, nx, ny, nz, h2, cell_start):
-    """Index range [lo, hi) of `order` in the k-th of the 3 (3 x 3) rows of cells along x
-    around cell `key` (y and z offsets -1..1), clipped to the cells that can hold points
-    closer than sqrt(h2) to the point x (3 coordinates); empty when the row is off-grid or
-    beyond sqrt(h2). Conservative by a relative 1e-9: a pair the exact test accepts is never cut."""
+@njit(cache=True)
+def sphere_frame(x, key, origin, cell, split, nx, ny, nz):
+    """What the rows around the point x in cell `key` share: the cell's (y, z) indices and
+    the squared distances from x to the slabs of cells y - 1, y, y + 1 and z - 1, z, z + 1
+    (-1: off-grid; conservative by a relative 1e-9), and the inverse cell length along x."""
     t = key // nx
-    yy = t % ny + k % 3 - 1
-    zz = t // ny + (k // 3 - 1 if nz > 1 else 0)
-    if yy < 0 or yy >= ny or zz < 0 or zz >= nz:
-        return 0, 0
+    cy, cz = t % ny, t // ny
     slack = 1e-9 * cell
-    gy = max(_gap(x[1], yy, ny, origin[1], cell) - slack, 0.0)
-    gz = max(_gap(x[2], zz, nz, origin[2], cell) - slack, 0.0) if nz > 1 else 0.0
-    r2 = h2 - gy * gy - gz * gz
+    gy0 = _slab_gap2(x[1], cy - 1, ny, origin[1], cell, slack)
+    gy2 = _slab_gap2(x[1], cy + 1, ny, origin[1], cell, slack)
+    gz0 = gz2 = -1.0
+    if nz > 1:
+        gz0 = _slab_gap2(x[2], cz - 1, nz, origin[2], cell, slack)
+        gz2 = _slab_gap2(x[2], cz + 1, nz, origin[2], cell, slack)
+    return cy, cz, gy0, gy2, gz0, gz2, split / cell
+
+
+@njit(cache=True, inline="always")
+def _slab_gap2(v, c, n, low, cell, slack):
+    """Squared distance from coordinate v to the slab of cell index c (of n), -1.0 off-grid."""
+    if c < 0 or c >= n:
+        return -1.0
+    g = max(_gap(v, c, n, low, cell) - slack, 0.0)
+    return g * g
+
+
+@njit(cache=True)
+def frame_row(x, frame, k, origin, cell, nx, ny, nz, h2, cell_start):
+    """Index range [lo, hi) of `order` in the k-th of the 3 (3 x 3) rows of cells along x
+    around the frame's cell (y and z offsets -1..1), clipped to the cells that can hold
+    points closer than sqrt(h2) to the point x; empty when the row is off-grid or beyond
+    sqrt(h2). Conservative by a relative 1e-9: a pair the exact test accepts is never cut."""
+    cy, cz, gy0, gy2, gz0, gz2, inv_x = frame
+    a, b = k % 3, (k // 3 if nz > 1 else 1)
+    gy = gy0 if a == 0 else (gy2 if a == 2 else 0.0)
+    gz = gz0 if b == 0 else (gz2 if b == 2 else 0.0)
+    if gy < 0.0 or gz < 0.0:
+        return 0, 0
+    r2 = h2 - gy - gz
     if r2 <= 0.0:
         return 0, 0
-    rx = math.sqrt(r2) + slack
-    inv_x = split / cell
+    rx = math.sqrt(r2) + 1e-9 * cell
     x0 = min(max(int(math.floor((x[0] - rx - origin[0]) * inv_x)), 0), nx - 1)
     x1 = min(max(int(math.floor((x[0] + rx - origin[0]) * inv_x)), 0), nx - 1)
-    base = nx * (yy + ny * zz)
+    base = nx * (cy + a - 1 + ny * (cz + b - 1 if nz > 1 else 0))
     return cell_start[base + x0], cell_start[base + x1 + 1]
+
+
+@njit(cache=True, inline="always")
+def sphere_row(x, key, k, origin, cell, split, nx, ny, nz, h2, cell_start):
+    """frame_row for one row (tests, the profile): [lo, hi) of `order` in the k-th row of
+    cells around cell `key` within sqrt(h2) of the point x."""
+    frame = sphere_frame(x, key, origin, cell, split, nx, ny, nz)
+    return frame_row(x, frame, k, origin, cell, nx, ny, nz, h2, cell_start)
 
 
 @njit(cache=True)
@@ -213,8 +244,9 @@ def _sweep_pairs(pos, keys, order, cell_start, origin, cell, split, nx, ny, nz, 
     xi, yi, zi = pos[i, 0], pos[i, 1], pos[i, 2]
     wall_i = not movable[i]
     c = 0
+    frame = sphere_frame(pos[i], keys[i], origin, cell, split, nx, ny, nz)
     for k in range(n_rows(nz)):
-        lo, hi = sphere_row(pos[i], keys[i], k, origin, cell, split, nx, ny, nz, h2, cell_start)
+        lo, hi = frame_row(pos[i], frame, k, origin, cell, nx, ny, nz, h2, cell_start)
         if fluid_before is not None:  # nested: numba prunes only a bare "is not None" test
             if wall_i and fluid_before[hi] == fluid_before[lo]:
                 continue
