@@ -33,6 +33,7 @@ HOPELESS = 1.5  # a probe stops once its steps took this many times the current 
 STALL = 3.0  # a step this many times the current count's typical one at the last decision, and
 STALLED_STEPS = 2  # this many in a row: the load changed, probe now
 POLL_S = 0.05  # seconds between readings of the run queue before a step (about 0.1 % of the time)
+POLL_STAY_S = 0.2  # seconds from a drop in poll to the next probe up (it saw no stall)
 SAMPLES = 3  # readings of the run queue whose least counts (busy_cores)
 
 
@@ -63,12 +64,13 @@ def others_running() -> int | None:
 
 
 def busy_cores(others=others_running) -> int | None:
-    """Cores other programs hold: the least of SAMPLES readings of `others`, 0.5 ms apart, taken
-    only while each says some are (a program that ran for an instant does not count)."""
+    """Cores other programs hold: the least of SAMPLES readings of `others`, 1 ms apart, taken
+    only while each says some are (a program, or a kernel thread, that ran for an instant does
+    not count)."""
     least = None
     for k in range(SAMPLES):
         if k:
-            time.sleep(5e-4)
+            time.sleep(1e-3)
         busy = others()
         if busy is None or busy == 0:
             return busy
@@ -189,11 +191,12 @@ class ThreadTuner:
 
     def poll(self) -> None:
         """Before a step: every POLL_S, down to the cores other programs leave if they hold one
-        of ours (a load that came while the caller paused costs no stalled step)."""
+        of ours (a load that came while the caller paused costs no stalled step). A blip of the
+        run queue costs POLL_STAY_S on fewer threads: the probe up then wins."""
         now = self.clock()
         if self.probe is None and now >= self.next_poll:
             self.next_poll = now + POLL_S
-            self._leave_busy_cores()
+            self._leave_busy_cores(stay=POLL_STAY_S)
 
     def record(self, seconds: float) -> None:
         """After a step that took `seconds` at `threads`."""
@@ -236,15 +239,15 @@ class ThreadTuner:
             self.reference = usual
         self.next_probe = self.clock() + max(self.wait, GAP_STEPS * self.reference)
 
-    def _leave_busy_cores(self) -> bool:
+    def _leave_busy_cores(self, stay: float = FIRST_WAIT_S) -> bool:
         """Down to the cores other programs leave, if they hold one of ours (at a stalled step
-        and in poll); whether it switched."""
+        and in poll), for `stay` seconds before the next probe up; whether it switched."""
         fits = self._busy_level() if self.level < len(self.ladder) - 1 else None
         if fits is None or fits <= self.level:
             return False
         self.level, self.recent, self.stalled, self.reference = fits, Window(), Window(), 0.0
         self.fastest, self.wait = math.inf, FIRST_WAIT_S
-        self.next_probe = self.clock() + FIRST_WAIT_S
+        self.next_probe = self.clock() + stay
         return True
 
     def _start_probe(self) -> None:
