@@ -51,9 +51,12 @@ def others_running() -> int | None:
     """Threads of other programs ready to run on this machine now: the kernel's count of
     runnable threads (/proc/loadavg, this reader included) less this process's own in state R
     (/proc/self/task, read before and after: a numba thread that stops spinning in between
-    is not taken for another program); None where /proc does not say (not Linux). About
-    70 microseconds."""
+    is not taken for another program); None where /proc does not say (not Linux), or where
+    this process may use only some of the machine's cores (a container's cpuset: the count is
+    the whole machine's). About 70 microseconds."""
     try:
+        if cores() < (os.cpu_count() or 1):
+            return None
         before = _own_running()
         with open("/proc/loadavg", "rb") as f:
             running = int(f.read().split()[3].split(b"/")[0])

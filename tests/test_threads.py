@@ -204,3 +204,11 @@ def test_the_run_queue_counts_a_busy_program_and_not_this_ones_threads():
         busy.kill()
         busy.wait()
     assert isinstance(others_running(), int)
+
+
+def test_a_process_on_some_of_the_cores_does_not_read_the_whole_machines_run_queue(monkeypatch):
+    import sph_core.threads as threads
+
+    monkeypatch.setattr(threads, "cores", lambda: 1)
+    monkeypatch.setattr(threads.os, "cpu_count", lambda: 64)
+    assert threads.others_running() is None  # blind: the tuner times its steps as before
