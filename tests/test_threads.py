@@ -196,6 +196,8 @@ def test_a_bad_kolk_tune_threads_is_one_line(monkeypatch):
 def test_the_run_queue_counts_a_busy_program_and_not_this_ones_threads():
     from sph_core.threads import others_running
 
+    if others_running() is None:
+        pytest.skip("this process may use only some of the cores: the tuner is blind here")
     busy = subprocess.Popen([sys.executable, "-c", "while True: pass"])
     try:
         time.sleep(0.3)
