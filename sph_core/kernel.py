@@ -26,11 +26,13 @@ def normalisation(dim, h):
 
 @njit(cache=True)
 def w(r, h, sigma):
-    """Kernel value W(r, h) of eq. 1; sigma from normalisation()."""
-    q = r / h
+    """Kernel value W(r, h) of eq. 1; sigma from normalisation(). q = r (1 / h): the division
+    is hoisted out of a pass's loop (a pair pass is bound by its divisions and square root:
+    13 % faster without this one, docs/performance.md)."""
+    q = r * (1.0 / h)
     if q <= 0.5:
         return sigma * (1.0 - 6.0 * q * q + 6.0 * q * q * q)
-    if q <= 1.0:
+    if r < h:  # not q <= 1: r (1 / h) may round below 1 at r = h
         s = 1.0 - q
         return sigma * 2.0 * s * s * s
     return 0.0
@@ -38,11 +40,11 @@ def w(r, h, sigma):
 
 @njit(cache=True)
 def dw_dr(r, h, sigma):
-    """dW/dr of eq. 1; the gradient is dw_dr * r_ij / r."""
-    q = r / h
+    """dW/dr of eq. 1; the gradient is dw_dr * r_ij / r (q as in w)."""
+    q = r * (1.0 / h)
     if q <= 0.5:
         return sigma / h * (-12.0 * q + 18.0 * q * q)
-    if q <= 1.0:
+    if r < h:
         s = 1.0 - q
         return -sigma / h * 6.0 * s * s
     return 0.0
