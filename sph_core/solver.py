@@ -73,7 +73,7 @@ class Solver:
         self.extrapolated_stress = self.no_slip and scene.wall_stress == "extrapolated"
         # walls take density and strain from the fluid, not from the rates pass; with the
         # suspension model they still need their concentration
-        self.walls_from_fluid = from_fluid = generalised and self.fx.suspension is None
+        self.walls_from_fluid = generalised and self.fx.suspension is None
         r_wall = scene.wall_repulsion * scene.dx
         self.repulsion = Repulsion(r_wall * r_wall, self.v_max ** 2)
         self.halo = None  # sph_core.distributed.halo: this rank's owned particles and ghosts
