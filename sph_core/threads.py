@@ -234,9 +234,7 @@ class ThreadTuner:
             return
         self.probe = None
         if not hopeless and times.typical() < (1.0 - GAIN) * usual:
-            self.level, self.recent, self.wait = level, times, FIRST_WAIT_S  # soon back, if noise won
-            self.fastest = min(times.times)
-            self.reference = times.typical()
+            self._switch(level, times)  # soon back, if noise won
         else:
             self.wait = min(2.0 * self.wait, MAX_WAIT_S)
             self.reference = usual
@@ -248,10 +246,15 @@ class ThreadTuner:
         fits = self._busy_level() if self.level < len(self.ladder) - 1 else None
         if fits is None or fits <= self.level:
             return False
-        self.level, self.recent, self.stalled, self.reference = fits, Window(), Window(), 0.0
-        self.fastest, self.wait = math.inf, FIRST_WAIT_S
+        self._switch(fits, Window())
         self.next_probe = self.clock() + stay
         return True
+
+    def _switch(self, level: int, window: Window) -> None:
+        """Run at `level` from now on, `window` its steps so far (the probe's, or none)."""
+        self.level, self.recent, self.stalled, self.wait = level, window, Window(), FIRST_WAIT_S
+        self.fastest = min(window.times, default=math.inf)
+        self.reference = window.typical() if window.full() else 0.0
 
     def _start_probe(self) -> None:
         candidate = self._candidate()

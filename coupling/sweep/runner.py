@@ -22,6 +22,7 @@ from sph_core.atomic import atomic_write_json
 from sph_core.checkpoint import CHECKPOINT, read_names
 from sph_core.interrupt import SIGNALS, StopRequest
 from sph_core.schema import SceneError, UsageError
+from sph_core.threads import cores as machine_cores
 
 SWEEP_FILE = "sweep.json"  # DIR/sweep.json, read by coupling.report.sweep
 KIND = "kolk-sweep"
@@ -39,10 +40,6 @@ class Job:
     action: str  # "run", "resume" or "skip"
     status: str = "pending"
     wall_s: float | None = None
-
-
-def machine_cores() -> int:
-    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
 
 
 def _state(folder: Path) -> tuple[str, float]:
