@@ -20,6 +20,7 @@ the particle arrays (measurements of the variants: docs/physics.md).
 import math
 from typing import NamedTuple
 
+import numba
 import numpy as np
 from numba import njit, prange
 
@@ -228,39 +229,6 @@ def separation(xi, yi, zi, pos, j, three_d):
     return rx, ry, rz, r2
 
 
-@njit(cache=True, inline="always")
-def _sweep_pairs(pos, keys, order, cell_start, origin, cell, split, nx, ny, nz, three_d, h2, i, pairs, s, cap,
-                 movable, fluid_before):
-    """Neighbours j closer than sqrt(h2) but not at x_i itself (i, and a particle that has
-    come to lie exactly on top of i: the kernel gradient is zero there and r_ij / r would be
-    0 / 0, NaN in every pair pass), the first `cap` of them written from pairs[s]
-    on; returns their count. The particles of cell c are
-    order[cell_start[c]:cell_start[c + 1]] (counting_sort), whether or not the arrays have
-    been put in that order since. Branch-free: every candidate is written at the next free
-    slot and the slot advances only for a neighbour, so the slot after the last neighbour
-    (at most pairs[s + cap]) takes a junk index (each list has one spare slot for it).
-    With fluid_before (fluid_prefix; None: every neighbour) a wall particle's list holds
-    only the movable particles, and rows of cells without any are not swept."""
-    xi, yi, zi = pos[i, 0], pos[i, 1], pos[i, 2]
-    wall_i = not movable[i]
-    c = 0
-    frame = sphere_frame(pos[i], keys[i], origin, cell, split, nx, ny, nz)
-    for k in range(n_rows(nz)):
-        lo, hi = frame_row(pos[i], frame, k, origin, cell, nx, ny, nz, h2, cell_start)
-        if fluid_before is not None:  # nested: numba prunes only a bare "is not None" test
-            if wall_i and fluid_before[hi] == fluid_before[lo]:
-                continue
-        for m in range(lo, hi):
-            j = order[m]
-            r2 = separation(xi, yi, zi, pos, j, three_d)[3]
-            pairs[s + min(c, cap)] = j
-            near = (r2 < h2) & (r2 > 0.0)
-            if fluid_before is not None:
-                near &= movable[j] | (not wall_i)
-            c += near
-    return c
-
-
 @njit(cache=True)
 def max_displacement(pos, built):
     """Largest distance of a particle from where it was when the lists were built."""
@@ -319,23 +287,122 @@ def pair_offsets(pair_count, slack, pair_start):
         pair_start[i + 1] = pair_start[i] + pair_count[i] + slack + 1
 
 
+# the half sweep's chunks are taken in this many rounds (colours), each one parallel loop
+PHASES = 4
+CHUNKS = 64  # chunks at least: each at least 1 / CHUNKS of the particles
+SWEEP_WORK = 4  # a particle's sweep costs about as much as this many list entries
+
+
+@njit(cache=True)
+def sweep_chunks(keys, order, cell_start, nx, ny, nz, split, pair_count, threads):
+    """The chunks of sorted slots the half sweep hands out, chunk c being slots
+    [chunk[c], chunk[c + 1]), and the thread owner[c] of each. A slot's sweep writes only to
+    slots below m + band, band the farthest cell_start its rows ahead reach; chunks at least
+    band / (PHASES - 1) long make chunks c and c + PHASES write disjoint lists, so each round
+    (c mod PHASES) runs in parallel without two threads writing one list. A round's chunks go
+    to the threads largest first, each to the least loaded (work: the last lists' lengths)."""
+    n = order.size
+    reach = nx * ny + nx + split + 2 if nz > 1 else nx + split + 2  # keys ahead a row can reach
+    n_cells = cell_start.size - 1
+    band = 1
+    for m in range(n):
+        band = max(band, cell_start[min(keys[order[m]] + reach, n_cells)] - m)
+    length = max((band + PHASES - 2) // (PHASES - 1), (n + CHUNKS - 1) // CHUNKS, 1)
+    count = max((n + length - 1) // length, 1)
+    chunk = np.empty(count + 1, np.int64)
+    work = np.zeros(count, np.int64)
+    for c in range(count):
+        chunk[c] = c * length
+        for m in range(c * length, min(n, (c + 1) * length)):
+            work[c] += pair_count[order[m]] + SWEEP_WORK
+    chunk[count] = n
+    owner = np.zeros(count, np.int64)
+    load = np.zeros(threads, np.int64)
+    for phase in range(PHASES):
+        load[:] = 0
+        for _ in range(phase, count, PHASES):  # the largest chunk left to the least loaded thread
+            big = -1
+            for c in range(phase, count, PHASES):
+                if work[c] >= 0 and (big < 0 or work[c] > work[big]):
+                    big = c
+            t = np.argmin(load)
+            owner[big] = t
+            load[t] += work[big]
+            work[big] = -1
+    return chunk, owner
+
+
 @njit(cache=True, parallel=True)
 def fill_pairs(pos, keys, order, cell_start, origin, cell, split, nx, ny, nz, three_d, h, movable, fluid_before,
-               spread, pair_start, pairs, pair_count):
-    """Neighbour lists in one sweep: particle i's neighbours go to
+               chunk, owner, threads, listed, pair_start, pairs, pair_count):
+    """Neighbour lists in one half sweep: particle i's neighbours go to
     pairs[pair_start[i] : pair_start[i] + pair_count[i]], as many as its list's capacity
     (pair_start[i + 1] - pair_start[i] - 1) holds; pair_count[i] is set to the true count.
-    With fluid_before (not None) a wall particle lists only movable neighbours (_sweep_pairs).
-    Returns the number of lists that overflowed (0: all are complete)."""
+    Each pair is tested once, from the particle of the lower sorted slot, which sweeps only
+    the rows of cells ahead of it (its own row from the next slot on: a half of the
+    candidates) and writes the pair into both lists; the chunks of sweep_chunks run round by
+    round, each on its owner of `threads`, so no two threads write one list. Only particles [0, listed) get lists (the
+    owned ones on an MPI rank). With fluid_before (not None; fluid_prefix) a wall particle
+    lists only movable neighbours, and its rows of cells without any are not swept.
+    Neighbours: closer than h but not at x_i itself (a particle that came to lie exactly on
+    top of i: the kernel gradient is zero there, and r_ij / r would be 0 / 0, NaN in every
+    pass). Returns the number of lists that overflowed (0: all are complete)."""
+    for i in prange(pair_count.size):
+        pair_count[i] = 0
+    h2 = h * h
+    own = n_rows(nz) // 2  # the row of i's own cell; the rows after it lie ahead
+    n_chunks = chunk.size - 1
+    for phase in range(PHASES):
+        for t in prange(threads):
+            for c in range(phase, n_chunks, PHASES):
+                if owner[c] != t:
+                    continue
+                for m in range(chunk[c], chunk[c + 1]):
+                    _sweep_ahead(pos, keys, order, cell_start, origin, cell, split, nx, ny, nz, three_d, h2, movable,
+                                 fluid_before, listed, pair_start, pairs, pair_count, m, own)
     overflow = 0
-    for k in prange(spread.size):
-        i = spread[k]
-        cap = pair_start[i + 1] - pair_start[i] - 1
-        c = _sweep_pairs(pos, keys, order, cell_start, origin, cell, split, nx, ny, nz, three_d, h * h, i, pairs,
-                         pair_start[i], cap, movable, fluid_before)
-        pair_count[i] = c
-        overflow += c > cap
+    for i in prange(listed):
+        overflow += pair_count[i] > pair_start[i + 1] - pair_start[i] - 1
     return overflow
+
+
+@njit(cache=True, inline="always")
+def _sweep_ahead(pos, keys, order, cell_start, origin, cell, split, nx, ny, nz, three_d, h2, movable, fluid_before,
+                 listed, pair_start, pairs, pair_count, m, own):
+    """The pairs of the particle at sorted slot m with the particles ahead of it, into both
+    lists. Its own list is written branch-free: every candidate at the next free slot (at most
+    the spare one, pairs[start + cap]), which advances only for a neighbour."""
+    i = order[m]
+    xi, yi, zi = pos[i, 0], pos[i, 1], pos[i, 2]
+    wall_i = not movable[i]
+    mine = i < listed
+    si = pair_start[i]
+    cap = pair_start[i + 1] - si - 1
+    ci = pair_count[i]  # what the particles behind it have written already
+    frame = sphere_frame(pos[i], keys[i], origin, cell, split, nx, ny, nz)
+    for k in range(own, n_rows(nz)):
+        lo, hi = frame_row(pos[i], frame, k, origin, cell, nx, ny, nz, h2, cell_start)
+        if k == own:
+            lo = m + 1
+        if fluid_before is not None:  # nested: numba prunes only a bare "is not None" test
+            if wall_i and fluid_before[max(hi, lo)] == fluid_before[lo]:
+                continue
+        for mm in range(lo, hi):
+            j = order[mm]
+            r2 = separation(xi, yi, zi, pos, j, three_d)[3]
+            near = (r2 < h2) & (r2 > 0.0)
+            if fluid_before is not None:
+                near &= movable[j] | (not wall_i)
+            if mine:
+                pairs[si + min(ci, cap)] = j
+                ci += near
+            if near and j < listed:
+                cj = pair_count[j]
+                if cj < pair_start[j + 1] - pair_start[j] - 1:
+                    pairs[pair_start[j] + cj] = i
+                pair_count[j] = cj + 1
+    if mine:
+        pair_count[i] = ci
 
 
 # steps between reorderings of the particle arrays by cell (for memory locality); in between,
@@ -427,8 +494,11 @@ class NeighbourLists:
             self.pair_count = np.zeros(p.n, np.int32)
         if self.fluid_before is not None:
             fluid_prefix(self.order, p.movable, self.fluid_before)
+        threads = numba.get_num_threads()
+        chunk, owner = sweep_chunks(self.keys, self.order, self.cell_start, g.nx, g.ny, g.nz, g.split,
+                                    self.pair_count, threads)
         sweep = (pos, self.keys, self.order, self.cell_start, g.origin, g.cell, g.split, g.nx, g.ny, g.nz,
-                 self.three_d, self.h_list, p.movable, self.fluid_before, self.spread)
+                 self.three_d, self.h_list, p.movable, self.fluid_before, chunk, owner, threads, listed)
         while True:
             pair_offsets(self.pair_count, PAIR_SLACK[self.dim], self.pair_start)
             if self.pairs.size < self.pair_start[-1]:

@@ -4,6 +4,7 @@ The sweep must find exactly the pairs closer than h that a brute-force distance 
 finds, for particles inside the grid box, outside it (clamped keys) and in sparse sets
 with many empty cells; counting_sort must be a stable sort with consistent cell_start.
 """
+import numba
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -21,8 +22,10 @@ from sph_core.neighbours import (
     gather_rows,
     is_sorted,
     make_grid,
+    PHASES,
     pair_offsets,
     spread_order,
+    sweep_chunks,
 )
 
 
@@ -193,10 +196,11 @@ def test_pair_just_inside_h_across_two_cell_edges_is_found(split):
     assert counts.tolist() == [2, 2]
 
 
-def neighbour_lists(pos, lower, upper, h, three_d, counts_before=None, movable=None, split=1):
+def neighbour_lists(pos, lower, upper, h, three_d, counts_before=None, movable=None, split=1, listed=None):
     """keys -> counting sort -> fill_pairs without reordering the particles (as the solver
     does between reorderings): the lists as sets, and how many lists overflowed the first time.
-    With movable, wall particles (not movable) list only movable neighbours."""
+    With movable, wall particles (not movable) list only movable neighbours; with listed, only
+    particles [0, listed) get lists."""
     g = make_grid(lower, upper, h, split)
     n = pos.shape[0]
     keys = np.zeros(n, np.int32)
@@ -212,13 +216,13 @@ def neighbour_lists(pos, lower, upper, h, three_d, counts_before=None, movable=N
         fluid_before = np.zeros(n + 1, np.int32)
         fluid_prefix(order, movable, fluid_before)
     flags = np.ones(n, bool) if movable is None else movable
-    spread = np.zeros(n, np.int32)
-    spread_order(n, spread)
+    threads = numba.get_num_threads()
+    chunk, owner = sweep_chunks(keys, order, cell_start, g.nx, g.ny, g.nz, g.split, count, threads)
     while True:
         pair_offsets(count, PAIR_SLACK[3 if three_d else 2], start)
         pairs = np.full(start[-1], -1, np.int32)
         overflow = fill_pairs(pos, keys, order, cell_start, g.origin, g.cell, g.split, g.nx, g.ny, g.nz, three_d, h,
-                              flags, fluid_before, spread, start, pairs, count)
+                              flags, fluid_before, chunk, owner, threads, n if listed is None else listed, start, pairs, count)
         first = overflow if first is None else first
         if overflow == 0:
             break
@@ -271,6 +275,51 @@ def test_wall_lists_hold_only_the_fluid_and_fluid_lists_everything(dim, split):
     far_walls = ~movable & (p[:, 0] > 0.4 + h)
     assert far_walls.sum() > 100 and count[far_walls].max() == 0
     assert (count[~movable & (p[:, 0] < 0.4 + 0.5 * h)] > 0).mean() > 0.9  # walls at the fluid do list it
+
+
+@pytest.mark.parametrize("dim", (2, 3))
+def test_lists_only_for_the_listed_particles_hold_the_others_too(dim):
+    """On an MPI rank only the owned particles [0, listed) get lists; they hold their ghost
+    neighbours (particles from listed on) as well, and the ghosts' lists stay empty."""
+    rng = np.random.default_rng(8)
+    h, n, listed = 0.1, 1500 if dim == 2 else 2500, 1000
+    pos = pad3(rng.uniform(0.0, 1.0, (n, dim)))
+    lists, count, _ = neighbour_lists(pos, np.zeros(dim), np.ones(dim), h, True if dim == 3 else None,
+                                      listed=listed)
+    r2 = np.sum((pos[:, None, :] - pos[None, :, :]) ** 2, axis=2)
+    near = (r2 < h * h) & (r2 > 0.0)
+    for i in range(listed):
+        assert lists[i] == set(np.flatnonzero(near[i]).tolist())
+    assert count[listed:].max() == 0 and near[:listed, listed:].sum() > 100
+
+
+@pytest.mark.parametrize("split", SPLITS)
+@pytest.mark.parametrize("dim", (2, 3))
+def test_sweep_chunks_keep_each_pair_within_one_round(dim, split):
+    """The half sweep writes a pair from the lower sorted slot's chunk into both lists: the
+    higher slot must lie fewer than PHASES chunks on, so that the chunks of one round (c mod
+    PHASES) never write one list from two threads. Checked for every pair of a shuffled set
+    with particles outside the box, where the chunks are short enough to matter."""
+    rng = np.random.default_rng(4)
+    h = 0.1
+    n = 1500 if dim == 2 else 3000
+    p = rng.uniform(-0.3, 1.3, (n, dim))
+    g = make_grid(np.zeros(dim), np.ones(dim), h, split)
+    pos = pad3(p)
+    keys = np.zeros(n, np.int32)
+    cell_keys(pos, g.origin, g.cell, g.split, g.nx, g.ny, g.nz, keys)
+    order = np.zeros(n, np.int32)
+    cell_start = np.zeros(g.nx * g.ny * g.nz + 1, np.int64)
+    counting_sort(keys, g.nx * g.ny * g.nz, order, cell_start)
+    chunk, owner = sweep_chunks(keys, order, cell_start, g.nx, g.ny, g.nz, g.split, np.zeros(n, np.int32), 2)
+    assert set(owner.tolist()) == {0, 1}
+    assert chunk[0] == 0 and chunk[-1] == n and np.all(np.diff(chunk) > 0) and chunk.size - 1 >= 2 * PHASES
+    slot = np.empty(n, np.int64)
+    slot[order] = np.arange(n)
+    a, b = cKDTree(pos).query_pairs(h, output_type="ndarray").T
+    lo, hi = np.minimum(slot[a], slot[b]), np.maximum(slot[a], slot[b])
+    gap = np.searchsorted(chunk, hi, side="right") - np.searchsorted(chunk, lo, side="right")
+    assert gap.max() < PHASES and gap.max() >= 1
 
 
 @pytest.mark.parametrize("n", (1, 63, 64, 65, 640, 6401, 20_000, 100_003))
