@@ -2,20 +2,22 @@
 and of h / split along x.
 
 A counting sort by cell key (x fastest, then y, then z) gives `order` and `cell_start`, so
-a row of cells along x is one contiguous range of `order`: a neighbour sweep visits 3 rows
-in 2D and 9 in 3D, each clipped to the cells along x that the circle (sphere) of radius h
-around the particle reaches, and skips rows it misses: with split 4 it tests 0.71 of the
-candidates of whole cells of h (2D and 3D dam breaks), in as many rows and the same memory
-order (finer cells across as well cost more rows and locality: docs/performance.md). The
-solver puts the particle arrays themselves in that order every few steps (for memory
-locality); the sweep reads cells through `order` either way. Keys are clamped to the grid,
-so a particle outside the domain still gets a valid (edge) cell, edge rows reach out to
-infinity, and the distance test stays exact.
+a row of cells along x is one contiguous range of `order`: the rows around a particle are 3
+in 2D and 9 in 3D (the half sweep visits those ahead of it), each clipped to the cells along
+x that the circle (sphere) of radius h around the particle reaches, and rows it misses are
+skipped: with split 4 a sweep tests 0.71 of the candidates of whole cells of h (2D and 3D
+dam breaks), in as many rows and the same memory order (finer cells across as well cost
+more rows and locality: docs/performance.md). The solver puts the particle arrays
+themselves in that order every few steps (for memory locality); the sweep reads cells
+through `order` either way. Keys are clamped to the grid, so a particle outside the domain
+still gets a valid (edge) cell, edge rows reach out to infinity, and the distance test stays
+exact.
 
-The physics passes do not sweep cells: fill_pairs turns one sweep into a neighbour list
-per particle (int32 indices), which every pass of the step then reads. NeighbourLists keeps
-them up to date for the solver: keys, sort, lists, the optional skin and the reordering of
-the particle arrays (measurements of the variants: docs/physics.md).
+The physics passes do not sweep cells: fill_pairs turns one half sweep (each pair tested
+once, from the lower slot, through the rows ahead of it) into a neighbour list per particle
+(int32 indices), which every pass of the step then reads. NeighbourLists keeps them up to
+date for the solver: keys, sort, lists, the optional skin and the reordering of the particle
+arrays (measurements of the variants: docs/physics.md and docs/performance.md).
 """
 import math
 from typing import NamedTuple
@@ -281,7 +283,7 @@ PAIR_SLACK = {2: 2, 3: 4}
 @njit(cache=True)
 def pair_offsets(pair_count, slack, pair_start):
     """pair_start[i] = sum over k < i of (pair_count[k] + slack + 1): each list has room for
-    `slack` neighbours more than it had, and the spare slot of _sweep_pairs."""
+    `slack` neighbours more than it had, and the spare slot of _sweep_ahead."""
     pair_start[0] = 0
     for i in range(pair_count.size):
         pair_start[i + 1] = pair_start[i] + pair_count[i] + slack + 1
@@ -341,8 +343,8 @@ def fill_pairs(pos, keys, order, cell_start, origin, cell, split, nx, ny, nz, th
     Each pair is tested once, from the particle of the lower sorted slot, which sweeps only
     the rows of cells ahead of it (its own row from the next slot on: a half of the
     candidates) and writes the pair into both lists; the chunks of sweep_chunks run round by
-    round, each on its owner of `threads`, so no two threads write one list. Only particles [0, listed) get lists (the
-    owned ones on an MPI rank). With fluid_before (not None; fluid_prefix) a wall particle
+    round, each on its owner of `threads`, so no two threads write one list. Only particles
+    [0, listed) get lists (the owned ones on an MPI rank). With fluid_before (not None; fluid_prefix) a wall particle
     lists only movable neighbours, and its rows of cells without any are not swept.
     Neighbours: closer than h but not at x_i itself (a particle that came to lie exactly on
     top of i: the kernel gradient is zero there, and r_ij / r would be 0 / 0, NaN in every

@@ -222,7 +222,8 @@ def neighbour_lists(pos, lower, upper, h, three_d, counts_before=None, movable=N
         pair_offsets(count, PAIR_SLACK[3 if three_d else 2], start)
         pairs = np.full(start[-1], -1, np.int32)
         overflow = fill_pairs(pos, keys, order, cell_start, g.origin, g.cell, g.split, g.nx, g.ny, g.nz, three_d, h,
-                              flags, fluid_before, chunk, owner, threads, n if listed is None else listed, start, pairs, count)
+                              flags, fluid_before, chunk, owner, threads, n if listed is None else listed, start,
+                              pairs, count)
         first = overflow if first is None else first
         if overflow == 0:
             break
