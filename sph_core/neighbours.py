@@ -250,25 +250,30 @@ def fluid_prefix(order, movable, fluid_before):
         fluid_before[m + 1] = fluid_before[m] + movable[order[m]]
 
 
-SPREAD_BLOCK = 64  # particles a block of spread_order
+SPREAD_BLOCKS = 64  # blocks of spread_order (fewer for small particle counts)
+SPREAD_MIN = 64  # particles a block at least
 
 
 @njit(cache=True)
 def spread_order(n, spread):
-    """A permutation of 0..n-1 in blocks of SPREAD_BLOCK consecutive particles, the blocks
-    taken in steps of about 0.618 of their number (coprime with it): any contiguous share of
-    `spread` samples the whole index range. The pair passes loop over it, so prange's equal,
-    contiguous shares of the loop (one a thread) each get their share of fluid even where the
-    particles sorted by cell put all the fluid in one half (walls below the fluid in 3D: a
-    pass with all the fluid in one thread ran at the speed of one thread)."""
-    blocks = (n + SPREAD_BLOCK - 1) // SPREAD_BLOCK
+    """A permutation of 0..n-1 in SPREAD_BLOCKS blocks of consecutive particles (at least
+    SPREAD_MIN each), the blocks taken in steps of about 0.618 of their number (coprime with
+    it): any contiguous share of `spread` samples the whole index range. The pair passes loop
+    over it, so prange's equal, contiguous shares of the loop (one a thread) each get their
+    share of fluid even where the particles sorted by cell put all the fluid in one half
+    (walls below the fluid in 3D: a pass with all the fluid in one thread ran at the speed of
+    one thread). Blocks of n / 64 rather than 64 particles keep a thread's neighbours in its
+    caches from one particle to the next: the 3D dam break's step 0.94 of what it was at 100k
+    particles and 0.91 at 1M, the 2D one the same (docs/performance.md)."""
+    size = max(SPREAD_MIN, (n + SPREAD_BLOCKS - 1) // SPREAD_BLOCKS)
+    blocks = (n + size - 1) // size
     stride = max(1, int(0.6180339887 * blocks))
     while math.gcd(stride, blocks) != 1:
         stride += 1
     k = 0
     b = 0
     for _ in range(blocks):
-        for i in range(b * SPREAD_BLOCK, min((b + 1) * SPREAD_BLOCK, n)):
+        for i in range(b * size, min((b + 1) * size, n)):
             spread[k] = i
             k += 1
         b = (b + stride) % blocks

@@ -328,9 +328,9 @@ def test_spread_order_is_a_permutation_whose_halves_sample_the_whole_range(n):
     spread = np.zeros(n, np.int32)
     spread_order(n, spread)
     assert np.array_equal(np.sort(spread), np.arange(n))
-    if n >= 20_000:  # each thread's half of the loop holds about half of each tenth of the range
+    if n >= 20_000:  # each thread's half of the loop holds about half of each fifth of the range
         for half in (spread[: n // 2], spread[n // 2:]):
-            share = np.bincount(half * 10 // n, minlength=10) / (n / 10)
+            share = np.bincount(half * 5 // n, minlength=5) / (n / 5)
             assert np.all(np.abs(share - 0.5) < 0.1)
 
 
