@@ -390,9 +390,9 @@ def _sweep_ahead(pos, keys, order, cell_start, origin, cell, split, nx, ny, nz, 
     for k in range(own, n_rows(nz)):
         lo, hi = frame_row(pos[i], frame, k, origin, cell, nx, ny, nz, h2, cell_start)
         if k == own:
-            lo = m + 1
+            lo = m + 1  # slot m lies in its own row: the rest of the row is ahead
         if fluid_before is not None:  # nested: numba prunes only a bare "is not None" test
-            if wall_i and fluid_before[max(hi, lo)] == fluid_before[lo]:
+            if wall_i and fluid_before[hi] == fluid_before[lo]:
                 continue
         for mm in range(lo, hi):
             j = order[mm]
