@@ -144,6 +144,7 @@ def bench(particles: int = 20000, off: str = "", threads: int | None = None, sim
     if comm is not None:
         solver.halo.reset_counters()
         comm.Barrier()
+    entries0 = list_entries(solver, ranks)
     with competing_load() if contended else nullcontext():
         t1 = time.perf_counter()
         if steps is not None:
@@ -154,13 +155,23 @@ def bench(particles: int = 20000, off: str = "", threads: int | None = None, sim
         wall = ranks.max(time.perf_counter() - t1)
     n = ranks.sum(solver.owned())
     taken = solver.steps - steps0
+    entries = 0.5 * (entries0 + list_entries(solver, ranks))
     return {**ranks.summary(steps=taken), "case": case, "dx": solver.scene.dx, "skin": skin, "particles": n, "effects": sorted(solver.scene.effects),
             "steps": taken, "sim_time": solver.t - t_sim0, "wall_s": wall, "compile_s": compile_s,
             "step_ms": 1e3 * wall / taken, "particle_steps_per_s": n * taken / wall,
+            "fluid_particles": ranks.sum(int(solver.particles.movable[:solver.owned()].sum())),
+            "entries_per_particle": entries / n, "entry_steps_per_s": entries * taken / wall,
             "threads": numba.get_num_threads(), "threading_layer": numba.threading_layer(), "contended": contended,
             "tuned": solver.tuner is not None and len(solver.tuner.ladder) > 1,
             "steps_by_threads": dict(solver.tuner.steps_at) if solver.tuner else {numba.get_num_threads(): solver.steps},
             "peak_rss_bytes": ranks.max(peak_rss_bytes()), "baseline_rss_bytes": baseline}
+
+
+def list_entries(solver, ranks) -> int:
+    """Neighbour-list entries of the owned particles, over the ranks: the pair terms a gather
+    pass evaluates. Their number per particle grows with the scene (walls and surfaces are a
+    smaller share of a finer one), so the sweeps compare costs per entry as well."""
+    return int(ranks.sum(int(solver.neighbours.pair_count[:solver.owned()].sum())))
 
 
 def shares(particles: int = 20000, threads: int | None = None, case: str = "louvain", steps: int = 200,

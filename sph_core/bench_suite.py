@@ -24,7 +24,8 @@ SWEEP_3D = (10_000, 30_000, 100_000, 300_000, 1_000_000)
 QUICK_SWEEP = (10_000, 30_000, 100_000)
 SWEEP_WORK = 3e7  # particle-steps timed per sweep point
 CONTENDED = {20_000: 300, 2_000: 1500}  # particles: steps timed beside the busy process
-KEYS = ("particles", "steps", "wall_s", "compile_s", "particle_steps_per_s", "threads", "peak_rss_bytes")
+KEYS = ("particles", "steps", "wall_s", "compile_s", "particle_steps_per_s", "threads", "peak_rss_bytes",
+        "fluid_particles", "entries_per_particle", "entry_steps_per_s")
 START_SCENE = Path(__file__).resolve().parents[1] / "scenes" / "dambreak_2d.toml"
 
 
@@ -62,14 +63,21 @@ def contended() -> list[dict]:
 
 
 def sweep(case: str, sizes, threads: int | None = None) -> dict:
-    """Points of `case` at each size, and the spread of the cost per particle-step."""
+    """Points of `case` at each size, the spread of the cost per particle-step, and the largest
+    point's cost against the smallest's per particle-step, fluid particle-step and list entry
+    and step. A finer scene has a smaller share of wall particles, whose lists hold only the
+    fluid (in 3D about 2 entries a wall particle against 55 a fluid one): each of its particles
+    costs more."""
     points = []
     for n in sizes:
         steps = int(min(2000, max(10, SWEEP_WORK / n)))
         points.append(run_point(threads=threads, case=case, particles=n, steps=steps, warmup_steps=2))
     cost = [1.0 / p["particle_steps_per_s"] for p in points]
+    unit = {"particle": cost, "fluid": [c * p["particles"] / p["fluid_particles"] for c, p in zip(cost, points)],
+            "entry": [1.0 / p["entry_steps_per_s"] for p in points]}
     biggest = points[-1]
     return {"case": case, "points": points, "cost_ratio": max(cost) / min(cost),
+            "growth": {what: c[-1] / c[0] for what, c in unit.items()},  # the largest point's cost / the smallest's
             "bytes_per_particle": biggest["peak_rss_bytes"] / biggest["particles"],
             "array_bytes_per_particle": (biggest["peak_rss_bytes"] - biggest["baseline_rss_bytes"])
             / biggest["particles"]}
@@ -97,11 +105,14 @@ def suite(quick: bool = False, repeats: int = 3) -> dict:
     repeats = 1 if quick else repeats
     sizes2, sizes3 = (QUICK_SWEEP, QUICK_SWEEP) if quick else (SWEEP_2D, SWEEP_3D)
     headline = _median_run(repeats, threads=2, case="dambreak", particles=20_000)
+    three_d = run_point(threads=2, case="dambreak3d", particles=100_000, steps=50)
     return {
         "headline": headline,
         "one_thread": _median_run(repeats, threads=1, case="dambreak", particles=20_000),
         "contended": contended(),
-        "dambreak3d": run_point(threads=2, case="dambreak3d", particles=100_000, steps=50),
+        "dambreak3d": three_d,
+        "ratio_3d_2d": three_d["particle_steps_per_s"] / headline["particle_steps_per_s"],
+        "ratio_3d_2d_per_entry": three_d["entry_steps_per_s"] / headline["entry_steps_per_s"],
         "louvain": run_point(threads=2, case="louvain", particles=20_000, steps=200),
         "sweep_2d": sweep("dambreak", sizes2, threads=2),
         "sweep_3d": sweep("dambreak3d", sizes3, threads=2),
@@ -114,12 +125,13 @@ def suite(quick: bool = False, repeats: int = 3) -> dict:
 
 def _row(name: str, r: dict) -> str:
     return (f"| {name} | {r['particles']:,} | {r['threads']} | {r['steps']} | {r['wall_s']:.2f} | "
-            f"{r['particle_steps_per_s'] / 1e6:.2f} | {r['compile_s']:.1f} | {r['peak_rss_bytes'] / 1e6:.0f} |")
+            f"{r['particle_steps_per_s'] / 1e6:.2f} | {r['entries_per_particle']:.1f} | "
+            f"{r['compile_s']:.1f} | {r['peak_rss_bytes'] / 1e6:.0f} |")
 
 
 def describe_suite(r: dict) -> str:
-    lines = ["| case | particles | threads | steps | wall [s] | M particle-steps/s | build+compile [s] | "
-             "peak RSS [MB] |", "|---|---|---|---|---|---|---|---|"]
+    lines = ["| case | particles | threads | steps | wall [s] | M particle-steps/s | list entries a particle | "
+             "build+compile [s] | peak RSS [MB] |", "|---|---|---|---|---|---|---|---|---|"]
     lines.append(_row("2D dam break (headline)", r["headline"]))
     lines.append(_row("2D dam break", r["one_thread"]))
     for c in r.get("contended", []):
@@ -133,9 +145,14 @@ def describe_suite(r: dict) -> str:
     runs = ", ".join(f"{x / 1e6:.2f}" for x in r["headline"].get("runs_particle_steps_per_s", []))
     lines.append("")
     lines.append(f"headline runs: {runs} M particle-steps/s (median {r['particle_steps_per_s'] / 1e6:.2f})")
+    lines.append(f"3D dam break against the headline: {r['ratio_3d_2d']:.2f} of its particle-steps/s, "
+                 f"{r['ratio_3d_2d_per_entry']:.2f} of its list entries x steps per second")
     for key, what in (("sweep_2d", "2D"), ("sweep_3d", "3D")):
         s = r[key]
-        lines.append(f"{what} sweep: cost per particle-step varies {s['cost_ratio']:.2f}x; at "
+        g = s["growth"]
+        lines.append(f"{what} sweep: cost per particle-step varies {s['cost_ratio']:.2f}x; the largest point's cost "
+                     f"against the smallest's: {g['particle']:.2f} per particle-step, {g['fluid']:.2f} per fluid "
+                     f"particle-step, {g['entry']:.2f} per list entry and step; at "
                      f"{s['points'][-1]['particles']:,} particles peak memory {s['bytes_per_particle']:.0f} "
                      f"bytes a particle ({s['array_bytes_per_particle']:.0f} above the interpreter's own)")
     su = r["start_up"]

@@ -160,6 +160,13 @@ def test_bench_sweep_points_run_in_their_own_processes():
     for p in s["points"]:
         assert all(k in p for k in KEYS) and p["steps"] >= 10
     assert s["cost_ratio"] >= 1.0 and s["bytes_per_particle"] > s["array_bytes_per_particle"] >= 0
+    # walls list only the fluid and are a smaller share of the finer scene: more entries a particle
+    entries = [p["entries_per_particle"] for p in s["points"]]
+    fluid = [p["fluid_particles"] / p["particles"] for p in s["points"]]
+    assert 3 < entries[0] < entries[1] < 20 and 0.1 < fluid[0] < fluid[1] < 0.9
+    g = s["growth"]
+    assert g["entry"] == pytest.approx(g["particle"] * entries[0] / entries[1], rel=1e-9)
+    assert g["fluid"] == pytest.approx(g["particle"] * fluid[0] / fluid[1], rel=1e-9)
 
 
 def test_study_accuracy_orders_of_the_ship_ode_and_the_coupling_step(tmp_path, capsys):
