@@ -137,9 +137,10 @@ class Window:
 
 
 class ThreadTuner:
-    """The thread count of the next step, between 1 and `most`. It starts at `most`; after its
-    first window (WINDOW_S seconds and MIN_STEPS steps at the least), and then every `wait`
-    seconds, it runs a window at the next count on the ladder (most, most/2, ..., 1), down or
+    """The thread count of the next step, between 1 and `most`. It starts at `most`. After its
+    first window (WINDOW_S seconds and MIN_STEPS steps at the least) and GAP_STEPS typical
+    steps more, and then every `wait` seconds, it runs a window at the next count on the
+    ladder (most, most/2, ..., 1), down or
     back up, and switches when its typical step took less than 1 - GAIN of the last window's
     at the current count. A probe stops as soon as its steps take HOPELESS times the typical
     one, after two steps, or after one that took twice that (a count that stalls, or fewer
@@ -176,6 +177,7 @@ class ThreadTuner:
             busy = busy_cores(others)
             if busy is not None:
                 self.level = self._fitting(busy)
+        self.first = self.level == 0  # on every thread, no window yet and no switch
 
     def _fitting(self, busy: int) -> int:
         """The ladder's level of the most threads that fit the cores `busy` threads leave."""
@@ -212,6 +214,9 @@ class ThreadTuner:
                 return
             if not self.reference and self.recent.full():
                 self.reference = self.recent.typical()
+                if self.first:  # the first probe too waits GAP_STEPS steps: a bench of 30 steps of seconds each
+                    self.first = False  # lost 2 of them to one thread
+                    self.next_probe = max(self.next_probe, self.clock() + GAP_STEPS * self.reference)
             usual, self.fastest = self.reference or self.fastest, min(self.fastest, seconds)
             if seconds > STALL * usual and not self.stalled.times and self._leave_busy_cores():
                 return
@@ -253,6 +258,7 @@ class ThreadTuner:
     def _switch(self, level: int, window: Window) -> None:
         """Run at `level` from now on, `window` its steps so far (the probe's, or none)."""
         self.level, self.recent, self.stalled, self.wait = level, window, Window(), FIRST_WAIT_S
+        self.first = False
         self.fastest = min(window.times, default=math.inf)
         self.reference = window.typical() if window.full() else 0.0
 

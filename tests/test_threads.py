@@ -115,13 +115,30 @@ def test_lone_slow_steps_on_a_quiet_machine_start_no_probe(blind):
 @pytest.mark.parametrize("blind", [True, False], ids=["blind", "run_queue"])
 def test_steps_of_seconds_are_probed_every_gap_steps_at_most(blind):
     """A million-particle step takes seconds: probes every 0.5-16 s would put a third of the
-    steps on the slower count (10 of 32 in a 3D bench at 1M particles)."""
+    steps on the slower count (10 of 32 in a 3D bench at 1M particles), and a first probe
+    right after the first window 2 of them."""
     m = Machine(blind)
-    tuner = m.tuner()
     slow = {2: 1.8, 1: 3.0}
-    taken = m.run(tuner, 400 * slow[2], slow)
-    assert taken[1] <= 2 + 2 * (sum(taken.values()) // GAP_STEPS)  # the first probe, then one every GAP_STEPS
-    assert taken[1] < 0.05 * taken[2]
+    bench = m.run(m.tuner(), 32 * slow[2], slow)
+    assert bench[1] == 0 and bench[2] >= 32
+    taken = m.run(m.tuner(), 400 * slow[2], slow)
+    assert taken[1] <= 2 * (sum(taken.values()) // GAP_STEPS)  # a probe of 2 steps every GAP_STEPS at most
+    assert 0 < taken[1] < 0.05 * taken[2]
+
+
+def test_a_blip_of_the_run_queue_at_the_first_step_costs_no_more_than_a_later_one():
+    """The first probe waits GAP_STEPS steps, but not after a drop to fewer threads: the run
+    is back on both threads after POLL_STAY_S and a window."""
+    m = Machine()
+    tuner = m.tuner()
+    quiet, loaded = {2: 0.02, 1: 0.032}, {2: 0.8, 1: 0.034}  # steps of a larger scene
+    m.run(tuner, 0.03, quiet)  # the first window not full yet
+    tuner.next_poll = m.now
+    m.loaded = True  # the other program is seen at this poll only
+    tuner.poll()
+    assert tuner.threads == 1 and not tuner.reference
+    back = m.run(tuner, 1.0, quiet)
+    assert tuner.threads == 2 and back[1] < 0.3 * (back[1] + back[2])
 
 
 @pytest.mark.parametrize("blind", [True, False], ids=["blind", "run_queue"])
