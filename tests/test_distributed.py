@@ -143,6 +143,18 @@ def test_too_many_ranks_for_the_domain_is_one_line_from_rank_0(tmp_path):
     assert len(lines) == 1 and "narrower than the kernel's reach" in lines[0] and "fewer ranks" in lines[0], lines
 
 
+def test_a_bench_on_two_ranks_counts_the_particles_and_list_entries_of_one():
+    """Each rank counts only what it owns (its ghosts have no lists), summed over the ranks."""
+    args = [BIN / "kolk", "bench", "--particles", "3000", "--steps", "5", "--threads", "1", "--json"]
+    one = subprocess.run(list(map(str, args)), env=ENV, cwd=ROOT, capture_output=True, text=True, timeout=600)
+    two = mpiexec(2, *args)
+    assert one.returncode == 0 and two.returncode == 0, one.stderr + two.stderr
+    a, b = (json.loads(r.stdout.strip().splitlines()[-1]) for r in (one, two))
+    assert b["ranks"] == 2 and (b["particles"], b["fluid_particles"]) == (a["particles"], a["fluid_particles"])
+    assert 0 < a["fluid_particles"] < a["particles"]
+    assert b["entries_per_particle"] == pytest.approx(a["entries_per_particle"], rel=1e-3)
+
+
 def test_other_commands_and_a_dry_run_are_refused_on_several_ranks(tmp_path):
     r = mpiexec(2, BIN / "kolk", "validate", "hydrostatic")
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "only `kolk run` and `kolk bench`" in r.stderr, r.stderr
