@@ -138,24 +138,23 @@ class Window:
 
 class ThreadTuner:
     """The thread count of the next step, between 1 and `most`. It starts at `most`. After its
-    first window (WINDOW_S seconds and MIN_STEPS steps at the least) and GAP_STEPS typical
-    steps more, and then every `wait` seconds, it runs a window at the next count on the
-    ladder (most, most/2, ..., 1), down or
-    back up, and switches when its typical step took less than 1 - GAIN of the last window's
-    at the current count. A probe stops as soon as its steps take HOPELESS times the typical
-    one, after two steps, or after one that took twice that (a count that stalls, or fewer
-    threads on a quiet machine, costs a step or two). Each probe that lost doubles the wait,
-    to MAX_WAIT_S, a switch resets it: a load that comes or goes is followed within seconds,
-    and quiet runs probe rarely. The wait is GAP_STEPS typical steps at the least, so probes
-    cost about 2 % of a run whose steps take seconds. A load that arrives between probes is
-    met at once: after STALLED_STEPS steps in a row that took STALL times the typical step of
-    the last decision, those steps are the current count's window and a probe starts (before,
-    a run that met the load after a probe stayed on stalled threads until the next one).
-    Where `others` (others_running) counts the threads of other programs ready to run, the
-    tuner starts on the cores they leave, drops to them at the first stalled step or before a
-    step every POLL_S (poll; no probe: a stalled step of a small scene costs 30-60 steps of one
-    thread) and skips a probe up that would need a core they hold, checking again every
-    FIRST_WAIT_S."""
+    first window (WINDOW_S seconds and MIN_STEPS steps at the least) and GAP_STEPS typical steps
+    more, and then every `wait` seconds, it runs a window at the next count on the ladder (most,
+    most/2, ..., 1), down or back up, and switches when its typical step took less than 1 - GAIN
+    of the last window's at the current count. A probe stops as soon as its steps take HOPELESS
+    times the typical one, after two steps, or after one that took twice that (a count that
+    stalls, or fewer threads on a quiet machine, costs a step or two). Each probe that lost
+    doubles the wait, to MAX_WAIT_S, a switch resets it: a load that comes or goes is followed
+    within seconds, and quiet runs probe rarely. The wait is GAP_STEPS typical steps at the
+    least, so probes cost about 2 % of a run whose steps take seconds. A load that arrives
+    between probes is met at once: after STALLED_STEPS steps in a row that took STALL times the
+    typical step of the last decision, those steps are the current count's window and a probe
+    starts (before, a run that met the load after a probe stayed on stalled threads until the
+    next one). Where `others` (others_running) counts the threads of other programs ready to
+    run, the tuner starts on the cores they leave, drops to them at the first stalled step or
+    before a step every POLL_S (poll; no probe: a stalled step of a small scene costs 30-60
+    steps of one thread) and skips a probe up that would need a core they hold, checking again
+    every FIRST_WAIT_S."""
 
     def __init__(self, most: int, clock=time.perf_counter, others=others_running, n_cores: int | None = None) -> None:
         self.ladder = sorted({max(1, most >> k) for k in range(most.bit_length())}, reverse=True)
