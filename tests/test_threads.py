@@ -131,7 +131,7 @@ def test_a_blip_of_the_run_queue_at_the_first_step_costs_no_more_than_a_later_on
     is back on both threads after POLL_STAY_S and a window."""
     m = Machine()
     tuner = m.tuner()
-    quiet, loaded = {2: 0.02, 1: 0.032}, {2: 0.8, 1: 0.034}  # steps of a larger scene
+    quiet = {2: 0.02, 1: 0.032}  # steps of a larger scene
     m.run(tuner, 0.03, quiet)  # the first window not full yet
     tuner.next_poll = m.now
     m.loaded = True  # the other program is seen at this poll only
