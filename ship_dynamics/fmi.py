@@ -5,12 +5,20 @@ messages are kept in FmiSlave.log for error reports. After a Fatal status no FMI
 again, not even freeInstance (FMI 2.0 sec. 2.1.3): the instance is abandoned. This also keeps
 pythonfmu FMUs, which release their Python objects twice when freed after an exception, from
 crashing the interpreter.
+
+A PythonFMU binary (pythonfmu 0.7, pythonfmu3) stays loaded until the process exits (its symbols
+are GNU-unique, so dlclose keeps it). At exit it frees its static interpreter state, then its
+library destructor resets that state again: a write into freed heap memory that now and then
+aborts the process at exit ("corrupted double-linked list"). So FmiSlave resets the state itself,
+through the binary's own finalizePythonInterpreter: when it frees the instance, when its
+instantiation fails and, for an instance never freed, at interpreter exit (before the C exit).
 """
 from __future__ import annotations
 
+import atexit
 from collections import deque
 from ctypes import byref
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (
@@ -26,6 +34,16 @@ from fmpy.model_description import ModelDescription
 STATUS_NAMES = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
 FATAL = 4  # FMI status code after which no function may be called on the instance
 LOG_LENGTH = 20  # log messages kept per instance
+PYTHONFMU_TOOL = "PythonFMU"  # generationTool of the FMUs (PythonFMU, PythonFMU3) whose state is reset
+PYTHONFMU_RESET = "finalizePythonInterpreter"  # a PythonFMU binary's reset of its static state
+_unreset: dict[int, Callable[[], None]] = {}  # id -> reset of the PythonFMU binaries loaded, not reset
+
+
+@atexit.register
+def _reset_at_exit() -> None:
+    """Reset the PythonFMU binaries whose instance was never freed (module docstring)."""
+    while _unreset:
+        _unreset.popitem()[1]()
 
 
 def status_name(status: int) -> str:
@@ -62,6 +80,13 @@ class FmiSlave:
             instanceName=instance_name,
         )
         self._alive = False  # True from instantiate until free or a Fatal status
+        reset = None  # a PythonFMU binary's reset of its static state (module docstring)
+        if (model_description.generationTool or "").startswith(PYTHONFMU_TOOL):
+            reset = getattr(self._fmu.dll, PYTHONFMU_RESET, None)
+        self._reset_id = None if reset is None else id(reset)
+        if reset is not None:
+            reset.argtypes, reset.restype = [], None
+            _unreset[self._reset_id] = reset  # held there, so the id stays its own
 
     def _call(self, function: str, *args: Any) -> Any:
         if not self._alive:
@@ -97,6 +122,7 @@ class FmiSlave:
                 self._callbacks = callbacks  # keep the C callbacks alive as long as the instance
                 self._fmu.instantiate(callbacks=callbacks, loggingOn=True)
         except Exception:  # FMPy raises a plain Exception when instantiation returns NULL
+            self._reset_state()
             raise FmiCallError("instantiate", FATAL, list(self.log)) from None
         self._alive = True
 
@@ -150,8 +176,16 @@ class FmiSlave:
         if self._alive:
             self._call("terminate")
 
+    def _reset_state(self) -> None:
+        """Reset a PythonFMU binary's static state once, while its library is surely loaded."""
+        reset = _unreset.pop(self._reset_id, None)
+        if reset is not None:
+            reset()
+
     def free(self) -> None:
-        """Free the instance and unload the library, unless it was abandoned after a Fatal status."""
+        """Free the instance and unload the library, unless it was abandoned after a Fatal status.
+        A PythonFMU binary's static state is reset first, while the library is surely loaded."""
+        self._reset_state()
         if self._alive:
             self._alive = False
             self._fmu.freeInstance()

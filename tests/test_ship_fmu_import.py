@@ -2,7 +2,10 @@
 from __future__ import annotations
 
 import math
+import os
 import re
+import shutil
+import subprocess
 import sys
 import zipfile
 from pathlib import Path
@@ -302,3 +305,34 @@ def test_failed_do_step_raises_with_status_and_time(fmus, key, status, name):
     assert info.value.status == status and info.value.time == 2.0
     if status == 4:
         assert "failed on purpose" in message  # the Python error reaches the message through the FMU log
+
+
+# the process's exit after PythonFMU binaries were loaded
+
+EXIT_SCRIPT = f'''
+import sys
+from coupling.fmu_ship_component import FmuShip
+for fmu in sys.argv[1:]:
+    freed, kept = FmuShip(fmu, {LINEAR_DRAG_MAPPING!r}), FmuShip(fmu, {LINEAR_DRAG_MAPPING!r})
+    for ship in (freed, kept):
+        ship.initialise(0.0)
+        ship.advance(0.0, 0.5)
+    freed.finalise()  # kept is never freed
+'''
+
+
+@pytest.mark.skipif(shutil.which("valgrind") is None, reason="valgrind is not installed")
+def test_a_process_that_loaded_pythonfmu_binaries_exits_without_touching_freed_memory(fmus, tmp_path):
+    """PythonFMU binaries free their static state at exit before their destructor resets it (the
+    fmi module's docstring): valgrind sees that write into freed memory unless FmiSlave reset it."""
+    log = tmp_path / "valgrind.log"
+    fmus = [str(fmus[key]) for key in ("linear2", "linear3") if key in fmus]
+    r = subprocess.run(["valgrind", f"--log-file={log}", "--num-callers=20", sys.executable, "-c", EXIT_SCRIPT,
+                        *fmus], env={**os.environ, "PYTHONMALLOC": "malloc",
+                                     "PYTHONPATH": str(Path(__file__).resolve().parents[1])},
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    reports = re.split(r"==\d+== \n", log.read_text())  # valgrind ends each report with an empty line
+    in_fmu = [e for e in reports if re.search(r"^==\d+== (Invalid|Use of|Conditional)", e, re.M)
+              and "/binaries/" in e]
+    assert not in_fmu, in_fmu[0]
