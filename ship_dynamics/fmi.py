@@ -7,10 +7,10 @@ pythonfmu FMUs, which release their Python objects twice when freed after an exc
 crashing the interpreter.
 
 A PythonFMU binary (pythonfmu 0.7, pythonfmu3) stays loaded until the process exits (its symbols
-are GNU-unique, so dlclose keeps it). At exit it frees its static interpreter state, then its
-library destructor resets that state again: a write into freed heap memory that now and then
-aborts the process at exit ("corrupted double-linked list"). So FmiSlave resets the state itself,
-through the binary's own finalizePythonInterpreter: when it frees the instance, when its
+are GNU-unique, so dlclose keeps it). At exit the C++ runtime deletes its static interpreter
+state, then the library's destructor resets that state and so writes into the freed block, which
+now and then aborts the process ("corrupted double-linked list"). So FmiSlave resets the state
+itself, through the binary's own finalizePythonInterpreter: when it frees the instance, when its
 instantiation fails and, for an instance never freed, at interpreter exit (before the C exit).
 """
 from __future__ import annotations
