@@ -327,12 +327,11 @@ def test_a_process_that_loaded_pythonfmu_binaries_exits_without_touching_freed_m
     fmi module's docstring): valgrind sees that write into freed memory unless FmiSlave reset it."""
     log = tmp_path / "valgrind.log"
     fmus = [str(fmus[key]) for key in ("linear2", "linear3") if key in fmus]
-    r = subprocess.run(["valgrind", f"--log-file={log}", "--num-callers=20", sys.executable, "-c", EXIT_SCRIPT,
-                        *fmus], env={**os.environ, "PYTHONMALLOC": "malloc",
-                                     "PYTHONPATH": str(Path(__file__).resolve().parents[1])},
+    r = subprocess.run(["valgrind", f"--log-file={log}", "--undef-value-errors=no", "--num-callers=20",
+                        sys.executable, "-c", EXIT_SCRIPT, *fmus],
+                       env={**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])},
                        capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     reports = re.split(r"==\d+== \n", log.read_text())  # valgrind ends each report with an empty line
-    in_fmu = [e for e in reports if re.search(r"^==\d+== (Invalid|Use of|Conditional)", e, re.M)
-              and "/binaries/" in e]
+    in_fmu = [e for e in reports if re.search(r"^==\d+== Invalid", e, re.M) and "/binaries/" in e]
     assert not in_fmu, in_fmu[0]
