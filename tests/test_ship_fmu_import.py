@@ -310,21 +310,36 @@ def test_failed_do_step_raises_with_status_and_time(fmus, key, status, name):
 # the process's exit after PythonFMU binaries were loaded
 
 EXIT_SCRIPT = f'''
-import sys
+import sys, tempfile
+from pathlib import Path
+import fmpy
 from coupling.fmu_ship_component import FmuShip
+from ship_dynamics.fmi import FmiCallError, FmiSlave
 for fmu in sys.argv[1:]:
     freed, kept = FmuShip(fmu, {LINEAR_DRAG_MAPPING!r}), FmuShip(fmu, {LINEAR_DRAG_MAPPING!r})
     for ship in (freed, kept):
         ship.initialise(0.0)
         ship.advance(0.0, 0.5)
     freed.finalise()  # kept is never freed
+    broken = Path(fmpy.extract(fmu, unzipdir=tempfile.mkdtemp()))  # a model that raises as it is made
+    module = (broken / "resources" / "slavemodule.txt").read_text().strip()
+    source = broken / "resources" / (module + ".py")
+    source.write_text(source.read_text().replace("super().__init__(**kwargs)", "raise RuntimeError('broken')"))
+    sys.modules.pop(module)  # imported from the first copy: the binary would not import it again
+    try:
+        FmiSlave(str(broken), kept.model_description, "broken").instantiate()
+    except FmiCallError:
+        pass
+    else:
+        raise SystemExit("the broken model was instantiated")
 '''
 
 
 @pytest.mark.skipif(shutil.which("valgrind") is None, reason="valgrind is not installed")
 def test_a_process_that_loaded_pythonfmu_binaries_exits_without_touching_freed_memory(fmus, tmp_path):
     """PythonFMU binaries free their static state at exit before their destructor resets it (the
-    fmi module's docstring): valgrind sees that write into freed memory unless FmiSlave reset it."""
+    fmi module's docstring): valgrind sees that write into freed memory unless FmiSlave reset it,
+    here for an instance freed, one never freed and one whose instantiation failed, FMI 2 and 3."""
     log = tmp_path / "valgrind.log"
     fmus = [str(fmus[key]) for key in ("linear2", "linear3") if key in fmus]
     r = subprocess.run(["valgrind", f"--log-file={log}", "--undef-value-errors=no", "--num-callers=20",
