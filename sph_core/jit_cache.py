@@ -3,8 +3,8 @@
 numba keys a cached function on its own file's time stamp only: a pair pass that inlines the
 kernel or an effect's terms from another file keeps its old machine code after that file
 changed (docs/known-problems.md). A folder per version of the sources cannot hold such code.
-Where NUMBA_CACHE_DIR is set, it is left as it is. Child processes (MPI ranks started by this
-process's environment, Dask workers, test subprocesses) inherit the folder.
+Where NUMBA_CACHE_DIR is set, it is left as it is. Child processes (Dask workers, test
+subprocesses) inherit the folder; processes started apart (MPI ranks) find the same one.
 """
 from __future__ import annotations
 
@@ -39,12 +39,12 @@ def use_source_keyed_cache() -> None:
     before any kernel module is imported (numba picks a function's cache folder as it decorates it)."""
     if os.environ.get(ENV):
         return
-    root = cache_root()
-    folder = root / sources_digest()
     try:
+        root = cache_root()
+        folder = root / sources_digest()
         folder.mkdir(parents=True, exist_ok=True)
         os.utime(folder)  # in use: not removed by another version's prune
-    except OSError:
+    except (OSError, RuntimeError):  # RuntimeError: no home folder to be found
         return
     os.environ[ENV] = str(folder)
     config = sys.modules.get("numba.core.config")
