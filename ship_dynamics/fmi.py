@@ -80,13 +80,13 @@ class FmiSlave:
             instanceName=instance_name,
         )
         self._alive = False  # True from instantiate until free or a Fatal status
-        reset = None  # a PythonFMU binary's reset of its static state (module docstring)
+        self._reset_id = None  # the key of this binary's reset in _unreset (module docstring)
         if (model_description.generationTool or "").startswith(PYTHONFMU_TOOL):
             reset = getattr(self._fmu.dll, PYTHONFMU_RESET, None)
-        self._reset_id = None if reset is None else id(reset)
-        if reset is not None:
-            reset.argtypes, reset.restype = [], None
-            _unreset[self._reset_id] = reset  # held there, so the id stays its own
+            if reset is not None:
+                reset.argtypes, reset.restype = [], None
+                self._reset_id = id(reset)
+                _unreset[self._reset_id] = reset  # held there, so the id stays its own
 
     def _call(self, function: str, *args: Any) -> Any:
         if not self._alive:

@@ -213,8 +213,9 @@ class ThreadTuner:
                 return
             if not self.reference and self.recent.full():
                 self.reference = self.recent.typical()
-                if self.first:  # the first probe too waits GAP_STEPS steps: a bench of 30 steps of seconds each
-                    self.first = False  # lost 2 of them to one thread
+                # the first probe too waits GAP_STEPS steps (a 30-step bench lost 2 to one thread)
+                if self.first:
+                    self.first = False
                     self.next_probe = max(self.next_probe, self.clock() + GAP_STEPS * self.reference)
             usual, self.fastest = self.reference or self.fastest, min(self.fastest, seconds)
             if seconds > STALL * usual and not self.stalled.times and self._leave_busy_cores():

@@ -18,6 +18,7 @@ PROGRAM = """
 import json, sys
 if sys.argv[1] == "numba first":
     import numba
+import sph_core  # points numba's cache at its folder
 import numba, numpy as np
 from sph_core import kernel
 kernel.w_array(np.array([0.1, 0.5]), 1.0, 2)  # compiles and caches
@@ -41,11 +42,11 @@ def test_the_digest_changes_with_any_byte_or_name_of_a_source_file(tmp_path):
     assert jit_cache.sources_digest(copy) not in (edited, jit_cache.sources_digest())
 
 
-def run(order: str, env: dict) -> tuple[dict, subprocess.CompletedProcess]:
+def run(order: str, env: dict) -> dict:
     r = subprocess.run([sys.executable, "-c", PROGRAM, order], cwd=ROOT, env=env, capture_output=True, text=True,
                        timeout=300)
     assert r.returncode == 0, r.stderr
-    return json.loads(r.stdout.splitlines()[-1]), r
+    return json.loads(r.stdout.splitlines()[-1])
 
 
 def test_importing_sph_core_points_numba_at_the_folder_of_its_sources(tmp_path):
@@ -53,14 +54,14 @@ def test_importing_sph_core_points_numba_at_the_folder_of_its_sources(tmp_path):
     env["XDG_CACHE_HOME"] = str(tmp_path)
     folder = tmp_path / "kolk" / "numba" / jit_cache.sources_digest()
     for order in ("sph_core first", "numba first"):
-        out, _ = run(order, env)
+        out = run(order, env)
         assert Path(out["cache_dir"]) == folder
     assert any(p.name.startswith("kernel._on_array") for p in folder.rglob("*.nbi"))
 
 
 def test_a_numba_cache_dir_the_user_set_is_kept(tmp_path):
     mine = tmp_path / "mine"
-    out, _ = run("sph_core first", {**os.environ, jit_cache.ENV: str(mine), "XDG_CACHE_HOME": str(tmp_path)})
+    out = run("sph_core first", {**os.environ, jit_cache.ENV: str(mine), "XDG_CACHE_HOME": str(tmp_path)})
     assert Path(out["cache_dir"]) == mine
     assert not (tmp_path / "kolk").exists()
 
